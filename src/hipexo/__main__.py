@@ -1,0 +1,5 @@
+import sys
+
+from hipexo.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""hipexo.analysis"""

@@ -1,0 +1,1 @@
+"""One module per `hipexo` subcommand. Each parses flags, calls the library, reports."""

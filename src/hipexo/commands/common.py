@@ -1,0 +1,70 @@
+"""What every command shares: the output folder, JSON output, and the human summary."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import typer
+
+SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
+
+OUT_OPTION = typer.Option(
+    None, "--out", help="Folder for the artefacts [default: runs/<command>-<timestamp>/]."
+)
+JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object on stdout instead.")
+
+
+def out_dir(command: str, out: Path | None) -> Path:
+    """Create and return the artefact folder for `command`."""
+    if out is None:
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = Path("runs") / f"{command}-{stamp}"
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def jsonable(obj: Any) -> Any:
+    """Convert numpy scalars/arrays, paths and non-finite floats to plain JSON values."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def emit(result: dict, as_json: bool, title: str) -> None:
+    """Print `result` as one JSON object (``--json``) or as a short human summary."""
+    if as_json:
+        sys.stdout.write(json.dumps(jsonable(result)) + "\n")
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, show_header=False)
+    for key, value in jsonable(result).items():
+        if isinstance(value, float):
+            text = f"{value:.4g}"
+        elif isinstance(value, dict | list):
+            text = json.dumps(value)
+            text = text if len(text) < 200 else text[:197] + "..."
+        else:
+            text = str(value)
+        table.add_row(key, text)
+    Console().print(table)

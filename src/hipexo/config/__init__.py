@@ -1,0 +1,1 @@
+"""Configuration: physical constants, paper defaults and pydantic models."""

@@ -1,0 +1,94 @@
+"""Physical constants and defaults, each with its source. The only place such numbers live.
+
+Sources
+-------
+[paper]   Mohammadzadeh Gonabadi et al., "Design and evaluation of a bilateral semi-rigid
+          exoskeleton to assist hip motion" (the specification of hipexo).
+[Brockway] Brockway 1987, Hum. Nutr. Clin. Nutr. 41:463-471.
+[PM]      Peronnet & Massicotte 1991, Can. J. Sport Sci. 16:23-29 (table of nonprotein RQ).
+[Weir]    Weir 1949, J. Physiol. 109:1-9.
+[Selinger] Selinger & Donelan 2014, J. Appl. Physiol. 117:1406-1415 (tau ~ 42 s).
+[Browning] Browning et al. 2007, Med. Sci. Sports Exerc. 39:515-525 (~1 %/kg added mass).
+[Donelan] Donelan, Kram & Kuo 2002, J. Biomech. 35:117-124 (individual limb method).
+[Tukey]   Tukey 1977, Exploratory Data Analysis (median +- 1.5 IQR).
+[choice]  a hipexo choice where the paper is silent, documented in docs/.
+"""
+
+# --- physics -----------------------------------------------------------------------------
+GRAVITY_M_PER_S2 = 9.80665  # standard gravity (CGPM 1901)
+
+# --- device [paper §2.1, §2.2, §2.4] -----------------------------------------------------
+LEVER_ARM_M = 0.10  # assumed torque arm of the extension cable about the hip [paper §2.2]
+SOFTWARE_FUSE_N = 300.0  # motor stops when load-cell force exceeds this [paper §2.1]
+EXO_MASS_KG = 5.77  # added to the pelvis in OpenSim [paper §2.4]
+CONTROL_RATE_HZ = 1000.0  # GRF and controller rate [paper §2.2]
+CONTROL_DT_S = 1.0 / CONTROL_RATE_HZ
+
+# --- optimised device and default condition [paper §3.1, §3.2] ---------------------------
+SPRING_STIFFNESS_N_PER_M = 4438.0
+KP = 95.0
+KI = 0.0
+KD = 0.0
+ONSET_PCT = 90.0
+PEAK_PCT = 17.0
+END_PCT = 44.6
+MAGNITUDE_NM_PER_KG = 0.11
+BODY_MASS_KG = 65.3  # cohort mean [paper §2.4]
+
+# --- tuning grids [paper §3.1] ------------------------------------------------------------
+SPRING_SWEEP_RANGE_N_PER_M = (892.0, 30000.0)  # nine springs
+KP_SWEEP_RANGE = (10.0, 110.0)
+KI_SWEEP_RANGE = (0.0, 0.025)
+KD_SWEEP_RANGE = (0.0, 0.2)
+
+# --- stride-phase estimation [choice, DESIGN §4] -----------------------------------------
+HEEL_STRIKE_ON_N = 50.0
+HEEL_STRIKE_OFF_N = 20.0
+HEEL_STRIKE_MIN_OFF_S = 0.100
+STRIDE_AVERAGE_COUNT = 3
+STRIDE_MIN_S = 0.6
+STRIDE_MAX_S = 2.0
+STRIDE_ACCEPT_RATIO = (0.75, 1.25)
+STRIDE_TIMEOUT_RATIO = 1.3  # zero torque when no heel strike within 1.3 T_est
+PRETENSION_N = 5.0  # keep the cable taut [choice]
+
+# --- safety [paper §2.1, choice] -----------------------------------------------------------
+LOAD_CELL_STALE_S = 0.005
+HEARTBEAT_TIMEOUT_S = 0.200
+DERIVATIVE_FILTER_HZ = 30.0
+
+# --- protocol [paper §2.4] -----------------------------------------------------------------
+END_TIMING_LEVELS_PCT = (21.0, 28.0, 35.0, 42.0, 49.0)  # five levels 21-49 % [paper]; even spacing [choice]
+MAGNITUDE_LEVELS_NM_PER_KG = (0.06, 0.12)
+STANDING_REST_S = 300.0
+WARMUP_S = 1200.0
+LONG_TRIAL_S = 300.0
+SHORT_TRIAL_S = 120.0
+BLOCK_REST_S = 600.0
+N_BLOCKS = 3
+
+# --- cohort [paper §2.4] -------------------------------------------------------------------
+COHORT_N = 10
+COHORT_MASS_KG = (65.3, 13.1)  # mean, SD
+COHORT_HEIGHT_M = (1.66, 0.08)
+
+# --- metabolics ----------------------------------------------------------------------------
+# Energy per litre of gas, W per (mL/s) = kJ/L: P = a VO2 + b VCO2.
+BROCKWAY_VO2 = 16.58  # [Brockway]
+BROCKWAY_VCO2 = 4.51
+PERONNET_VO2 = 16.89  # [PM]
+PERONNET_VCO2 = 4.84
+WEIR_VO2 = 16.49  # 3.941 kcal/L x 4.184 [Weir]
+WEIR_VCO2 = 4.63  # 1.106 kcal/L x 4.184
+METABOLIC_TAU_S = 42.0  # [Selinger]
+STEADY_STATE_WINDOW_S = 120.0  # final two minutes [paper §2.4]
+RER_FLAG = 1.0
+ADDED_MASS_COST_PER_KG = 0.01  # fractional increase per kg [Browning]
+MUSCLE_EFFICIENCY_POSITIVE = 0.25  # [choice, Margaria 1968]
+MUSCLE_EFFICIENCY_NEGATIVE = -1.20  # [choice, Margaria 1968]
+
+# --- biomechanics [paper §2.4] -------------------------------------------------------------
+GRF_CUTOFF_HZ = 6.0
+GRF_CONTACT_N = 20.0
+STRIDE_POINTS = 101
+OUTLIER_IQR_FACTOR = 1.5  # [Tukey]

@@ -1,0 +1,64 @@
+"""The Device interface: what the control loop needs from hardware or from the twin.
+
+A device delivers one `SensorFrame` per tick and accepts a motor velocity command per leg.
+`SimulatedDevice` (the twin) and the UDP bridge to real hardware both implement it, so the
+same controller and loop drive either.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class SensorFrame:
+    """One sample of everything the controller reads. Arrays are (right, left).
+
+    Attributes
+    ----------
+    t_s : device time stamp, s (monotonic).
+    grf_vertical_n : vertical belt ground reaction force per leg, N.
+    cable_force_n : load-cell force per leg, N (NaN when the sensor reports no value).
+    hip_angle_rad : hip flexion angle per leg, rad (flexion positive).
+    sample_id : increments with each new load-cell sample; a repeat means a stale sensor.
+    remote_stop : True while the remote stop button is pressed.
+    heartbeat_t_s : time of the last heartbeat received from the remote stop, s.
+    """
+
+    t_s: float
+    grf_vertical_n: np.ndarray
+    cable_force_n: np.ndarray
+    hip_angle_rad: np.ndarray
+    sample_id: int = 0
+    remote_stop: bool = False
+    heartbeat_t_s: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+class Device(ABC):
+    """Hardware (or its twin) behind a small interface."""
+
+    @abstractmethod
+    def read(self) -> SensorFrame:
+        """Return the newest sensor frame."""
+
+    @abstractmethod
+    def command_velocity(self, velocity_m_per_s: np.ndarray) -> None:
+        """Command motor (cable) velocity per leg, m/s, positive reels cable in."""
+
+    @abstractmethod
+    def stop(self) -> None:
+        """Bring the motors to a stop (the safe state). Must be idempotent."""
+
+    def close(self) -> None:
+        """Release resources. Calls `stop` first."""
+        self.stop()
+
+    def __enter__(self) -> Device:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,125 @@
+"""The hipexo HDF5 log: one 1-D dataset per signal, readable from MATLAB with `h5read`.
+
+Layout
+------
+/ (attrs)    format = "hipexo-log", format_version, hipexo_version, simulated (0/1),
+             created_utc, config_json (the run's configuration), plus any caller attrs.
+/<signal>    float64 (or int8/uint8 for flags), shape (n,), chunked and resizable so that a
+             writer can append while running; a log cut off mid-write stays readable.
+/faults      optional compound table of fault events (kind, t_s, leg).
+
+Signal names carry their units and leg: `t_s`, `stride_pct_r`, `desired_torque_nm_l`, ...
+`read_log` returns the common prefix of all signals, so a log whose writer was killed between
+two datasets' appends is still consistent.
+"""
+
+from __future__ import annotations
+
+import json
+from datetime import UTC, datetime
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from hipexo import __version__
+from hipexo.errors import InputError
+
+FORMAT = "hipexo-log"
+FORMAT_VERSION = 1
+LEGS = ("r", "l")
+
+#: Per-leg signals written every tick, with their units (documentation and MATLAB users).
+PER_LEG_SIGNALS = {
+    "stride_pct": "% of stride since the last accepted heel strike",
+    "desired_torque_nm": "desired extension torque, Nm",
+    "actual_torque_nm": "measured cable force x lever arm - flexion spring torque, Nm",
+    "desired_force_n": "desired cable force, N",
+    "measured_force_n": "load-cell force, N",
+    "velocity_cmd_m_per_s": "motor velocity command, m/s",
+    "hip_angle_rad": "hip flexion angle, rad",
+    "grf_vertical_n": "vertical belt ground reaction force, N",
+    "assist_on": "1 while assistance is active",
+    "fault": "fault code (0 none), see hipexo.control.safety",
+}
+SHARED_SIGNALS = {"t_s": "time since start, s"}
+
+
+def signal_names() -> list[str]:
+    """All signal names of a standard log, time first."""
+    return list(SHARED_SIGNALS) + [f"{s}_{leg}" for s in PER_LEG_SIGNALS for leg in LEGS]
+
+
+def signal_unit(name: str) -> str:
+    """The description (with unit) of a standard signal name."""
+    if name in SHARED_SIGNALS:
+        return SHARED_SIGNALS[name]
+    base = name.rsplit("_", 1)[0]
+    return PER_LEG_SIGNALS.get(base, "")
+
+
+def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict | None) -> None:
+    f.attrs["format"] = FORMAT
+    f.attrs["format_version"] = FORMAT_VERSION
+    f.attrs["hipexo_version"] = __version__
+    f.attrs["simulated"] = np.uint8(bool(simulated))
+    if simulated:
+        f.attrs["label"] = "SIMULATED DATA (hipexo digital twin), not a measurement"
+    f.attrs["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
+    f.attrs["config_json"] = json.dumps(config or {}, default=str)
+    for key, value in (attrs or {}).items():
+        f.attrs[key] = value
+
+
+def write_log(
+    path: Path,
+    signals: dict[str, np.ndarray],
+    *,
+    simulated: bool,
+    config: dict | None = None,
+    attrs: dict | None = None,
+) -> Path:
+    """Write a complete log in one go (the twin's trials). Returns `path`."""
+    lengths = {len(np.asarray(v)) for v in signals.values()}
+    if len(lengths) > 1:
+        raise ValueError(f"signals have unequal lengths {sorted(lengths)}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(path, "w") as f:
+        _root_attrs(f, simulated, config, attrs)
+        for name, values in signals.items():
+            arr = np.asarray(values)
+            ds = f.create_dataset(
+                name, data=arr, maxshape=(None,), chunks=(min(max(len(arr), 1), 8192),)
+            )
+            ds.attrs["description"] = signal_unit(name)
+    return path
+
+
+def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
+    """Read a hipexo log: (signals truncated to their common length, root attributes).
+
+    Raises `InputError` with one line when the file is not a readable hipexo log.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{path}: no such file")
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("format") != FORMAT:
+                raise InputError(f"{path}: not a hipexo log (no format attribute '{FORMAT}')")
+            attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+            data = {
+                k: f[k][()]
+                for k in f.keys()
+                if isinstance(f[k], h5py.Dataset) and f[k].ndim == 1 and f[k].dtype.names is None
+            }
+            if "n_written" in f.attrs:
+                n = int(f.attrs["n_written"])
+                data = {k: v[:n] for k, v in data.items()}
+    except OSError as exc:
+        raise InputError(f"{path}: cannot open as HDF5 ({exc})") from None
+    if not data:
+        raise InputError(f"{path}: the log holds no signals")
+    n = min(len(v) for v in data.values())
+    return {k: v[:n] for k, v in data.items()}, attrs
