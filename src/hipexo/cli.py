@@ -21,7 +21,6 @@ from hipexo.errors import InputError
 
 app = typer.Typer(
     add_completion=False,
-    no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
     help="hipexo: run a hip exoskeleton study end to end (controller, twin, analysis).",
