@@ -1,0 +1,1 @@
+"""Tuning: the paper's series-spring and PID-gain sweeps, scored by torque-tracking metrics."""
