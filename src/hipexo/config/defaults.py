@@ -78,14 +78,25 @@ BROCKWAY_VO2 = 16.58  # [Brockway]
 BROCKWAY_VCO2 = 4.51
 PERONNET_VO2 = 16.89  # [PM]
 PERONNET_VCO2 = 4.84
-WEIR_VO2 = 16.49  # 3.941 kcal/L x 4.184 [Weir]
-WEIR_VCO2 = 4.63  # 1.106 kcal/L x 4.184
+WEIR_VO2 = 3.941 * 4.184  # 3.941 kcal/L x 4.184 kJ/kcal = 16.489 [Weir]
+WEIR_VCO2 = 1.106 * 4.184  # 1.106 kcal/L x 4.184 kJ/kcal = 4.628 [Weir]
 METABOLIC_TAU_S = 42.0  # [Selinger]
 STEADY_STATE_WINDOW_S = 120.0  # final two minutes [paper §2.4]
 RER_FLAG = 1.0
 ADDED_MASS_COST_PER_KG = 0.01  # fractional increase per kg [Browning]
 MUSCLE_EFFICIENCY_POSITIVE = 0.25  # [choice, Margaria 1968]
 MUSCLE_EFFICIENCY_NEGATIVE = -1.20  # [choice, Margaria 1968]
+RER_WINDOW_S = 30.0  # RER flagged over consecutive 30-s windows, not single breaths [choice]
+MIN_BREATHS_FIT = 5  # fewest breaths the exponential fit accepts [choice]
+TAU_FIT_BOUNDS_S = (5.0, 300.0)  # search range when tau is fitted [choice]
+# Breath-by-breath generator for virtual participants [DESIGN §5, choice]
+BREATH_INTERVAL_S = 3.0  # mean breath interval, ~20 breaths/min walking
+BREATH_INTERVAL_CV = 0.20  # log-normal jitter of the interval
+BREATH_NOISE_CV = 0.10  # white noise per breath, fraction of the level
+BREATH_RER_NOISE_CV = 0.03  # extra independent VCO2 noise (RER scatter per breath)
+BREATH_DRIFT_CV = 0.02  # slow drift (Ornstein-Uhlenbeck), SD as fraction of level
+BREATH_DRIFT_TAU_S = 300.0  # drift correlation time
+SIMULATED_RER = 0.85
 
 # --- biomechanics [paper §2.4] -------------------------------------------------------------
 GRF_CUTOFF_HZ = 6.0
