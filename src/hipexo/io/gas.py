@@ -1,0 +1,374 @@
+"""Readers of breath-by-breath gas-exchange files.
+
+Two layouts are read, from .csv/.txt and .xlsx files alike:
+
+* **generic**: a header row whose names carry the units, then one row per breath:
+  `time_s` (or `time_min`), `vo2_ml_per_min` | `vo2_l_per_min` | `vo2_ml_per_s`, and the same
+  for `vco2_*`. Other columns are ignored. Lines starting with `#` are comments; a comment
+  containing "simulated" (or a truthy `simulated` column) marks the data as simulated, and
+  `# body_mass_kg: 65.3` gives the body mass.
+* **Cosmed Omnia / K5 export** (sheet "Data" of the xlsx, or the same grid written as CSV
+  with `,` `;` or tab separators and, with `;`, decimal commas): participant and test
+  metadata as label/value cells (`ID code:`, `Weight (Kg):` ...), and a table whose header
+  row holds `t`, `VO2`, `VCO2` (plus `Rf`, `VT`, `VE`, `HR`, `Phase`, `Marker` ...), followed by
+  a units row (`mL/min` under VO2 and VCO2) and blank rows before the breaths. In the files
+  Omnia writes, the metadata sits in columns A-H beside the table, which starts at column J;
+  files with the metadata in rows above the table are read the same way. Time is h:mm:ss or
+  mm:ss (text, Excel time cells, or Excel day fractions); equal consecutive times are
+  accepted because the export rounds to whole seconds.
+
+`read_gas_file(path)` returns a DataFrame with `time_s`, `vo2_ml_per_s`, `vco2_ml_per_s`
+and `df.attrs` = {"source", "format", "dropped_rows", "simulated", "body_mass_kg", "meta"}.
+Rows with a missing time, VO2 or VCO2 are dropped and counted in `dropped_rows`; anything
+else malformed raises `InputError` with one line naming the file and the problem.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as dt
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hipexo.errors import InputError
+
+COLUMNS = ("time_s", "vo2_ml_per_s", "vco2_ml_per_s")
+
+_MISSING = {"", "nan", "na", "n/a", "none", "null", "-", "--", "---"}
+_GENERIC_GAS = re.compile(r"^(vo2|vco2)_(ml|l)_per_(min|s)$")
+_GENERIC_TIME = {"time_s": 1.0, "time_min": 60.0}
+_TO_ML_PER_S = {("ml", "min"): 1.0 / 60.0, ("l", "min"): 1000.0 / 60.0, ("ml", "s"): 1.0,
+                ("l", "s"): 1000.0}
+_COSMED_NAMES = {"vo2": ("vo2", "v'o2"), "vco2": ("vco2", "v'co2")}
+_CLOCK = re.compile(r"^(\d+):(\d{1,2})(?::(\d{1,2}(?:[.,]\d*)?))?$")
+_MASS_LABEL = re.compile(r"^(weight|body mass|gewicht|poids|peso|massa)\b", re.IGNORECASE)
+_EXCEL_EPOCH = dt.datetime(1899, 12, 30)
+
+
+def _name(cell) -> str:
+    return " ".join(str(cell).split()).lower() if cell is not None else ""
+
+
+def _is_blank(cell) -> bool:
+    return cell is None or (isinstance(cell, float) and np.isnan(cell)) or _name(cell) in _MISSING
+
+
+# --- loading a file into a grid of cells ------------------------------------------------
+def _grid_from_xlsx(path: Path, src: str) -> tuple[list[list], list[int], list[str]]:
+    import openpyxl
+
+    try:
+        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+    except Exception as exc:  # zip/xml errors: not a workbook
+        raise InputError(f"{src}: not a readable Excel workbook ({type(exc).__name__})") from None
+    try:
+        ws = wb["Data"] if "Data" in wb.sheetnames else wb.worksheets[0]
+        rows = [list(r) for r in ws.iter_rows(values_only=True)]
+    finally:
+        wb.close()
+    return rows, list(range(1, len(rows) + 1)), []
+
+
+def _decode(path: Path) -> str:
+    raw = path.read_bytes()
+    for enc in ("utf-8-sig", "cp1252"):
+        try:
+            return raw.decode(enc)
+        except UnicodeDecodeError:
+            continue
+    return raw.decode("latin-1")
+
+
+def _grid_from_text(path: Path) -> tuple[list[list], list[int], list[str], str]:
+    text = _decode(path)
+    lines = text.splitlines()
+    comments = [ln.lstrip()[1:].strip() for ln in lines if ln.lstrip().startswith("#")]
+    numbered = [(i + 1, ln) for i, ln in enumerate(lines) if not ln.lstrip().startswith("#")]
+    best = None
+    for delim in (",", ";", "\t"):
+        rows = [list(r) for r in csv.reader([ln for _, ln in numbered], delimiter=delim)]
+        if _find_header(rows) is not None:
+            best = (rows, delim)
+            break
+    if best is None:
+        rows = [list(r) for r in csv.reader([ln for _, ln in numbered], delimiter=",")]
+        best = (rows, ",")
+    return best[0], [n for n, _ in numbered], comments, best[1]
+
+
+def _find_header(rows: Sequence[Sequence]) -> int | None:
+    """Index of the first row naming a VO2 column and a time column."""
+    for i, row in enumerate(rows):
+        names = [_name(c) for c in row]
+        has_gas = any(n.startswith(("vo2", "v'o2")) for n in names)
+        has_time = any(n in _GENERIC_TIME or n == "t" or n.startswith("time_") for n in names)
+        if has_gas and has_time:
+            return i
+    return None
+
+
+# --- cell parsing -----------------------------------------------------------------------
+def _number(cell, decimal_comma: bool) -> float | None:
+    """float, NaN for a missing cell, None for text that is not a number."""
+    if _is_blank(cell):
+        return np.nan
+    if isinstance(cell, bool):
+        return None
+    if isinstance(cell, int | float):
+        return float(cell)
+    s = str(cell).strip()
+    if decimal_comma:
+        s = s.replace(",", ".")
+    try:
+        return float(s)
+    except ValueError:
+        return None
+
+
+def _clock_s(cell, decimal_comma: bool) -> tuple[float | None, bool]:
+    """(seconds, is_day_fraction_candidate) from a Cosmed time cell; None for bad text."""
+    if isinstance(cell, dt.datetime):
+        return (cell - _EXCEL_EPOCH).total_seconds(), False
+    if isinstance(cell, dt.time):
+        return cell.hour * 3600 + cell.minute * 60 + cell.second + cell.microsecond / 1e6, False
+    if isinstance(cell, dt.timedelta):
+        return cell.total_seconds(), False
+    if not _is_blank(cell) and isinstance(cell, str):
+        m = _CLOCK.match(cell.strip())
+        if m:
+            a, b, c = m.groups()
+            if c is None:  # mm:ss
+                return int(a) * 60 + int(b), False
+            return int(a) * 3600 + int(b) * 60 + float(c.replace(",", ".")), False
+    value = _number(cell, decimal_comma)
+    return value, value is not None and not np.isnan(value)
+
+
+def _column(rows, col, src, label, line_no, decimal_comma) -> np.ndarray:
+    out = np.full(len(rows), np.nan)
+    for k, row in enumerate(rows):
+        cell = row[col] if col < len(row) else None
+        value = _number(cell, decimal_comma)
+        if value is None:
+            raise InputError(
+                f"{src}: text {str(cell).strip()!r} in numeric column {label} at row {line_no[k]}"
+            )
+        out[k] = value
+    return out
+
+
+# --- validation shared by every layout ----------------------------------------------------
+def _finish(src, fmt, t, vo2, vco2, line_no, *, allow_ties, meta, simulated, mass) -> pd.DataFrame:
+    if t.size == 0:
+        raise InputError(f"{src}: header but no data rows")
+    keep = np.isfinite(t) & np.isfinite(vo2) & np.isfinite(vco2)
+    dropped = int(t.size - keep.sum())
+    if not keep.any():
+        raise InputError(f"{src}: no valid breaths (all {t.size} rows have missing values)")
+    t, vo2, vco2 = t[keep], vo2[keep], vco2[keep]
+    rows = np.asarray(line_no)[keep]
+    for name, v in (("VO2", vo2), ("VCO2", vco2)):
+        if np.any(v < 0):
+            k = int(np.argmax(v < 0))
+            raise InputError(f"{src}: negative {name} ({v[k]:g}) at row {rows[k]}")
+    step = np.diff(t)
+    bad = step < 0 if allow_ties else step <= 0
+    if np.any(bad):
+        k = int(np.argmax(bad)) + 1
+        what = "goes backwards" if step[k - 1] < 0 else "repeats"
+        raise InputError(
+            f"{src}: time not increasing: it {what} at row {rows[k]} "
+            f"({t[k]:g} s after {t[k - 1]:g} s)"
+        )
+    df = pd.DataFrame({"time_s": t, "vo2_ml_per_s": vo2, "vco2_ml_per_s": vco2})
+    df.attrs.update(source=src, format=fmt, dropped_rows=dropped, simulated=bool(simulated),
+                    body_mass_kg=mass, meta=meta)
+    return df
+
+
+def _comment_meta(comments: list[str]) -> tuple[dict, bool, float | None]:
+    meta: dict[str, str] = {}
+    for c in comments:
+        m = re.match(r"^([A-Za-z_][\w ()/.-]*?)\s*[:=]\s*(.+)$", c)
+        if m:
+            meta[m.group(1).strip()] = m.group(2).strip()
+    simulated = any("simulated" in c.lower() for c in comments)
+    mass = None
+    for k, v in meta.items():
+        if k.lower() in ("body_mass_kg", "body mass (kg)", "mass_kg"):
+            mass = _number(v, False)
+    return meta, simulated, mass if mass is not None and np.isfinite(mass) else None
+
+
+# --- the two layouts ----------------------------------------------------------------------
+def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.DataFrame:
+    names = [_name(c) for c in header]
+    filled = [k for k, r in enumerate(rows) if not all(_is_blank(c) for c in r)]
+    rows, line_no = [rows[k] for k in filled], [line_no[k] for k in filled]
+    meta, simulated, mass = _comment_meta(comments)
+    tcols = [i for i, n in enumerate(names) if n in _GENERIC_TIME]
+    if not tcols:
+        odd = [n for n in names if n.startswith("time")]
+        hint = f" ({odd[0]!r} names unsupported units)" if odd else ""
+        raise InputError(f"{src}: no time column; expected time_s or time_min{hint}")
+    t = _column(rows, tcols[0], src, names[tcols[0]], line_no, decimal_comma)
+    t = t * _GENERIC_TIME[names[tcols[0]]]
+    gas = {}
+    for g in ("vo2", "vco2"):
+        hits = [(i, _GENERIC_GAS.match(n)) for i, n in enumerate(names)]
+        hits = [(i, m) for i, m in hits if m and m.group(1) == g]
+        if not hits:
+            odd = [n for n in names if n == g or n.startswith(g + "_")]
+            if odd:
+                raise InputError(
+                    f"{src}: column {odd[0]!r} has unsupported units; use {g}_ml_per_min, "
+                    f"{g}_l_per_min or {g}_ml_per_s"
+                )
+            raise InputError(f"{src}: no {g.upper()} column (expected {g}_ml_per_min or similar)")
+        i, m = hits[0]
+        factor = _TO_ML_PER_S[(m.group(2), m.group(3))]
+        gas[g] = _column(rows, i, src, names[i], line_no, decimal_comma) * factor
+    if "simulated" in names:
+        j = names.index("simulated")
+        flags = {_name(r[j]) for r in rows if j < len(r)}
+        simulated = simulated or bool(flags & {"1", "1.0", "true", "yes", "simulated"})
+    return _finish(src, fmt, t, gas["vo2"], gas["vco2"], line_no, allow_ties=False, meta=meta,
+                   simulated=simulated, mass=mass)
+
+
+def _cosmed_units(unit_cell, label, src) -> float:
+    """mL/s per unit of the VO2/VCO2 column from its units cell (None: Cosmed's mL/min)."""
+    if _is_blank(unit_cell):
+        return 1.0 / 60.0
+    u = _name(unit_cell).replace(" ", "")
+    if "kg" in u:
+        raise InputError(f"{src}: {label} is per kg ({str(unit_cell).strip()}); export absolute {label} in mL/min")
+    table = {"ml/min": 1.0 / 60.0, "l/min": 1000.0 / 60.0, "ml/s": 1.0, "l/s": 1000.0}
+    if u not in table:
+        raise InputError(f"{src}: unsupported {label} units {str(unit_cell).strip()!r}; expected mL/min")
+    return table[u]
+
+
+def _cosmed(src, fmt, grid, h, line_no, comments, decimal_comma) -> pd.DataFrame:
+    header = [_name(c) for c in grid[h]]
+    tcol = header.index("t") if "t" in header else None
+    if tcol is None:
+        raise InputError(f"{src}: no time column ('t') in the Cosmed table header")
+    cols = {}
+    for g, aliases in _COSMED_NAMES.items():
+        found = [i for i, n in enumerate(header) if n in aliases]
+        if not found:
+            per_kg = [n for n in header if n.startswith(aliases[0] + "/kg")]
+            why = f"; only {per_kg[0]!r} (per kg) found" if per_kg else ""
+            raise InputError(f"{src}: no {g.upper()} column in the Cosmed table header{why}")
+        cols[g] = found[0]
+    last = max(len(grid[h]), max(cols.values()) + 1)
+    body, body_lines = grid[h + 1 :], line_no[h + 1 :]
+    factors = {"vo2": 1.0 / 60.0, "vco2": 1.0 / 60.0}
+    if body and _number(body[0][cols["vo2"]] if cols["vo2"] < len(body[0]) else None,
+                        decimal_comma) is None:
+        units = body[0]
+        for g in cols:
+            cell = units[cols[g]] if cols[g] < len(units) else None
+            factors[g] = _cosmed_units(cell, g.upper(), src)
+        body, body_lines = body[1:], body_lines[1:]
+    rows, lines = [], []
+    for row, n in zip(body, body_lines, strict=True):
+        if all(_is_blank(c) for c in row[tcol:last]):
+            continue  # layout rows beside the metadata block, or trailing rows
+        rows.append(row)
+        lines.append(n)
+    times = np.full(len(rows), np.nan)
+    fraction = np.zeros(len(rows), dtype=bool)
+    for k, row in enumerate(rows):
+        cell = row[tcol] if tcol < len(row) else None
+        value, frac = _clock_s(cell, decimal_comma)
+        if value is None:
+            raise InputError(f"{src}: time {str(cell).strip()!r} at row {lines[k]} is not h:mm:ss")
+        times[k], fraction[k] = value, frac
+    # Bare numbers in the time column: Excel day fractions if they all lie below one day-unit.
+    plain = fraction & np.isfinite(times)
+    if plain.any() and np.nanmax(times[plain]) < 1.0 and len(rows) > 2:
+        times[plain] *= 86400.0
+    vo2 = _column(rows, cols["vo2"], src, "VO2", lines, decimal_comma) * factors["vo2"]
+    vco2 = _column(rows, cols["vco2"], src, "VCO2", lines, decimal_comma) * factors["vco2"]
+    meta, mass = _cosmed_meta(grid, h, tcol, decimal_comma)
+    c_meta, simulated, c_mass = _comment_meta(comments)
+    meta.update(c_meta)
+    return _finish(src, fmt, times, vo2, vco2, lines, allow_ties=True, meta=meta,
+                   simulated=simulated, mass=mass if mass is not None else c_mass)
+
+
+def _cosmed_meta(grid, h, tcol, decimal_comma) -> tuple[dict, float | None]:
+    """Label/value pairs beside (columns left of `t`) or above the table; body mass."""
+    meta: dict[str, str] = {}
+    for i, row in enumerate(grid[:200]):
+        limit = len(row) if i < h else tcol
+        for j in range(min(limit, len(row)) - 1):
+            label = row[j]
+            if isinstance(label, str) and label.strip().endswith(":") and not _is_blank(row[j + 1]):
+                meta.setdefault(label.strip().rstrip(":").strip(), str(row[j + 1]).strip())
+    mass = None
+    for k, v in meta.items():
+        if _MASS_LABEL.match(k):
+            value = _number(v, True)
+            if value is not None and np.isfinite(value) and value > 0:
+                mass = value
+                break
+    return meta, mass
+
+
+# --- public API ---------------------------------------------------------------------------
+def read_gas_file(path: str | Path) -> pd.DataFrame:
+    """Read a breath-by-breath file (generic CSV/xlsx or Cosmed Omnia/K5 export).
+
+    Returns a DataFrame with `time_s` (s), `vo2_ml_per_s`, `vco2_ml_per_s` (mL/s, STPD) and
+    `attrs` {"source", "format" ("generic-csv", "generic-xlsx", "cosmed-csv", "cosmed-xlsx"),
+    "dropped_rows", "simulated", "body_mass_kg" (None when the file has none), "meta"}.
+    Raises InputError (one line naming the file and the problem) on malformed input.
+    """
+    p = Path(path)
+    src = str(path)
+    if not p.is_file():
+        raise InputError(f"{src}: no such file")
+    suffix = p.suffix.lower()
+    if suffix == ".xls":
+        raise InputError(f"{src}: legacy .xls workbooks are not read; export as .xlsx or .csv")
+    if p.stat().st_size == 0:
+        raise InputError(f"{src}: file is empty")
+    if suffix in (".xlsx", ".xlsm"):
+        grid, line_no, comments = _grid_from_xlsx(p, src)
+        kind, decimal_comma = "xlsx", False
+    else:
+        grid, line_no, comments, delim = _grid_from_text(p)
+        kind, decimal_comma = "csv", delim != ","
+    if not any(any(not _is_blank(c) for c in row) for row in grid):
+        raise InputError(f"{src}: file is empty")
+    h = _find_header(grid)
+    if h is None:
+        names = {_name(c) for row in grid for c in row}
+        if any(n.startswith(("vo2", "v'o2")) for n in names):
+            raise InputError(f"{src}: no time column (expected time_s, time_min or Cosmed 't')")
+        raise InputError(f"{src}: no VO2 column; not a breath-by-breath file this reader knows")
+    header_names = [_name(c) for c in grid[h]]
+    if any(n in _GENERIC_TIME or _GENERIC_GAS.match(n) for n in header_names):
+        return _generic(src, f"generic-{kind}", grid[h], grid[h + 1 :], line_no[h + 1 :],
+                        comments, decimal_comma)
+    return _cosmed(src, f"cosmed-{kind}", grid, h, line_no, comments, decimal_comma)
+
+
+def breaths_from_table(df: pd.DataFrame, source: str = "table") -> pd.DataFrame:
+    """Validate a DataFrame in the generic layout (units in the column names, e.g. the
+    output of `hipexo.twin.breath.simulate_breaths`) and convert it to the reader's output."""
+    header = list(df.columns)
+    rows = df.to_numpy(dtype=object).tolist()
+    out = _generic(source, "generic-table", header, rows, list(range(1, len(rows) + 1)),
+                   [], False)
+    out.attrs["simulated"] = bool(df.attrs.get("simulated", out.attrs["simulated"]))
+    if df.attrs.get("body_mass_kg") is not None:
+        out.attrs["body_mass_kg"] = float(df.attrs["body_mass_kg"])
+    return out
