@@ -44,7 +44,9 @@ def _root(
 
 #: (command name, module under hipexo.commands, function). Each module keeps heavy imports
 #: inside its function so that `hipexo --help` stays fast.
-COMMANDS: list[tuple[str, str, str]] = []
+COMMANDS: list[tuple[str, str, str]] = [
+    ("metabolic", "metabolic", "metabolic"),
+]
 
 
 def _register() -> None:

@@ -174,7 +174,7 @@ def _finish(src, fmt, t, vo2, vco2, line_no, *, allow_ties, meta, simulated, mas
     for name, v in (("VO2", vo2), ("VCO2", vco2)):
         if np.any(v < 0):
             k = int(np.argmax(v < 0))
-            raise InputError(f"{src}: negative {name} ({v[k]:g}) at row {rows[k]}")
+            raise InputError(f"{src}: negative {name} ({v[k] * 60:g} mL/min) at row {rows[k]}")
     step = np.diff(t)
     bad = step < 0 if allow_ties else step <= 0
     if np.any(bad):
@@ -224,8 +224,9 @@ def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.Dat
         if not hits:
             odd = [n for n in names if n == g or n.startswith(g + "_")]
             if odd:
+                what = "does not name its units" if odd[0] == g else "has unsupported units"
                 raise InputError(
-                    f"{src}: column {odd[0]!r} has unsupported units; use {g}_ml_per_min, "
+                    f"{src}: column {odd[0]!r} {what}; use {g}_ml_per_min, "
                     f"{g}_l_per_min or {g}_ml_per_s"
                 )
             raise InputError(f"{src}: no {g.upper()} column (expected {g}_ml_per_min or similar)")
@@ -262,7 +263,7 @@ def _cosmed(src, fmt, grid, h, line_no, comments, decimal_comma) -> pd.DataFrame
     for g, aliases in _COSMED_NAMES.items():
         found = [i for i, n in enumerate(header) if n in aliases]
         if not found:
-            per_kg = [n for n in header if n.startswith(aliases[0] + "/kg")]
+            per_kg = [str(c).strip() for c in grid[h] if _name(c).startswith(aliases[0] + "/kg")]
             why = f"; only {per_kg[0]!r} (per kg) found" if per_kg else ""
             raise InputError(f"{src}: no {g.upper()} column in the Cosmed table header{why}")
         cols[g] = found[0]
