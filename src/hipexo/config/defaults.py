@@ -103,3 +103,24 @@ GRF_CUTOFF_HZ = 6.0
 GRF_CONTACT_N = 20.0
 STRIDE_POINTS = 101
 OUTLIER_IQR_FACTOR = 1.5  # [Tukey]
+
+# --- virtual participants and the virtual study [DESIGN §5, paper §2.4/§3.2; choice] --------
+REST_METABOLIC_W_PER_KG = 1.4  # standing rest [DESIGN §5]
+NET_WALKING_W_PER_KG = 2.7  # No-Exo net walking at 1.25 m/s [DESIGN §5]
+PARTICIPANT_METABOLIC_CV = 0.10  # between-participant SD of rest and walking cost [choice]
+HEIGHT_MASS_CORRELATION = 0.6  # cohort draws of height and mass [choice]
+EMPIRICAL_MAG_TIM_PCT = -1.68  # change vs Power-Off per (Nm/kg x % stride) [paper §3.2, Fig. 5]
+BEST_REDUCTION_VS_POWER_OFF = 0.091  # best condition 9.1 % below Power-Off [paper §3.2]
+NO_EXO_BELOW_BEST = 0.048  # No-Exo 4.8 % below the best condition [paper §3.2]
+# Power-Off over No-Exo implied by the two numbers above: 1 / (0.952 x 0.909) - 1 = +15.6 %
+POWER_OFF_PENALTY = 1.0 / ((1.0 - NO_EXO_BELOW_BEST) * (1.0 - BEST_REDUCTION_VS_POWER_OFF)) - 1.0
+PARTICIPANT_INTERCEPT_SD_PCT = 8.0  # random intercept of the change vs Power-Off [choice]
+TRIAL_NOISE_SD_PCT = 5.0  # trial-to-trial day noise of steady metabolic power [choice]
+# with breath noise these give ~12 % SD of the change in a condition (paper: 9.1 +- 12.5 %)
+BELT_SPEED_M_PER_S = 1.25  # treadmill speed of the normative walker [choice, Winter 1991]
+FORE_AFT_PEAK_BW = 0.20  # braking/propulsive GRF peaks, fraction of body weight [Winter 1991]
+MEDIOLATERAL_GRF_FRACTION = 0.05  # medial GRF / vertical GRF in stance [Winter 1991]
+STEP_WIDTH_M = 0.12  # lateral distance between the feet's COP lines [choice]
+FOOT_LENGTH_M = 0.25  # COP travel heel to toe over stance [choice]
+BIOMECH_WINDOW_S = 30.0  # GRF/moments/exo force kept for the final 30 s of each trial [choice]
+STUDY_WORKERS = 2  # processes running trials in parallel [choice]
