@@ -111,3 +111,21 @@ def test_csv_round_trip_keeps_label_mass_and_values(tmp_path):
 def test_bad_schedules_raise_input_error(segments, message):
     with pytest.raises(InputError, match=message):
         simulate_breaths(segments, 65.3, seed=0)
+
+
+def test_generator_and_estimator_unbiased_over_500_two_minute_bouts():
+    # Full pipeline: 2-min conditions stepping up from an easier level, with the generator's
+    # jittered breaths, 10 % white noise and slow drift; net = 270 - 90 W (rest) = 180 W.
+    rng = np.random.default_rng(2025)
+    walk_w, net_w = 270.0, 180.0
+    est = np.empty(500)
+    for k in range(500):
+        prev = rng.uniform(0.6, 0.95) * walk_w
+        df = simulate_breaths([(0.0, 120.0, prev), (120.0, 240.0, walk_w)], 65.0, seed=rng)
+        t = df["time_s"].to_numpy()
+        sel = t >= 120.0
+        est[k] = steady_state_exponential(t[sel], _power(df)[sel], t0_s=120.0).value
+    bias = est.mean() - walk_w
+    print(f"generator bias {bias:.3f} W = {100 * bias / net_w:.3f} % of net, "
+          f"SE {est.std(ddof=1) / np.sqrt(est.size):.3f} W")
+    assert abs(bias) < 0.01 * net_w

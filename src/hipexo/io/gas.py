@@ -222,7 +222,7 @@ def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.Dat
         hits = [(i, _GENERIC_GAS.match(n)) for i, n in enumerate(names)]
         hits = [(i, m) for i, m in hits if m and m.group(1) == g]
         if not hits:
-            odd = [n for n in names if n == g or n.startswith(g + "_")]
+            odd = [n for n in names if n.startswith(g) and not _GENERIC_GAS.match(n)]
             if odd:
                 what = "does not name its units" if odd[0] == g else "has unsupported units"
                 raise InputError(
