@@ -14,15 +14,12 @@ def test_scores_by_hand():
     assert best_index(m) == 0  # tie goes to the first point
 
 
-def test_tolerance_keeps_the_simplest_setting():
+def test_keep_first_unless_clearly_better():
     m = {
         "within_stride_rmse_nm": np.array([1.00, 0.99, 1.10]),
         "between_stride_rmse_nm": np.array([0.01, 0.01, 0.01]),
         "oscillation_level": np.array([0.02, 0.02, 0.02]),
     }
-    # scaled within-stride RMSE [1/11, 0, 1] -> scores [0.045, 0, 0.5]
     assert best_index(m) == 1
-    assert best_index(m, tolerance=0.01) == 1
-    assert best_index(m, tolerance=0.05) == 0
-    m["within_stride_rmse_nm"] = np.array([1.00, 0.999, 2.0])
-    assert best_index(m, tolerance=0.01) == 0
+    assert best_index(m, keep_first_within=0.005) == 1  # 1 % better: more than 0.5 %
+    assert best_index(m, keep_first_within=0.02) == 0  # but not more than 2 %

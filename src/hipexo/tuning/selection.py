@@ -6,8 +6,9 @@ formula. hipexo makes the balance explicit *(choice)*: each metric is scaled to 
 the sweep (0 = best point of the sweep, 1 = worst), the scaled metrics are averaged with
 weights (default: within-stride RMSE 1/2, between-stride RMSE 1/4, oscillation level 1/4, since
 within-stride RMSE is the paper's headline metric), and the point with the lowest score wins.
-Ties go to the first point, so that a sweep with no effect (the paper's Kd) keeps its first
-value (Kd = 0).
+Ties go to the first point; for the Ki and Kd sweeps the first point (0) is also kept unless
+another lowers the within-stride RMSE by a clear margin, so that a gain without a clear effect
+stays at zero, as the paper decided for Kd.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def balanced_scores(
     --------
     >>> balanced_scores({"a": np.array([1.0, 2.0, 3.0]), "b": np.array([3.0, 1.0, 2.0])},
     ...                 {"a": 1.0, "b": 1.0})
-    array([0.5 , 0.5 , 0.75])
+    array([0.5 , 0.25, 0.75])
     """
     weights = dict(DEFAULT_WEIGHTS if weights is None else weights)
     total = sum(weights.values())
@@ -56,12 +57,16 @@ def balanced_scores(
 def best_index(
     metrics: dict[str, np.ndarray],
     weights: dict[str, float] | None = None,
-    tolerance: float = 0.0,
+    keep_first_within: float = 0.0,
 ) -> int:
     """Index of the best-balanced sweep point.
 
-    With `tolerance` > 0, the first point whose score is within `tolerance` of the best wins:
-    the simplest setting (e.g. Ki = 0, Kd = 0) is kept unless another is clearly better.
+    With `keep_first_within` > 0, the first point (the simplest setting, e.g. Ki = 0) is kept
+    unless the best-balanced point lowers the within-stride RMSE by more than that fraction.
     """
     score = balanced_scores(metrics, weights)
-    return int(np.flatnonzero(score <= np.min(score) + tolerance)[0])
+    i = int(np.argmin(score))
+    within = np.asarray(metrics["within_stride_rmse_nm"], dtype=float)
+    if keep_first_within > 0 and within[i] >= within[0] * (1.0 - keep_first_within):
+        return 0
+    return i

@@ -1,0 +1,55 @@
+"""`hipexo tune`: the paper's spring and PID-gain sweeps on the twin."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, emit, out_dir
+
+
+def tune(
+    magnitude: float = typer.Option(0.12, "--magnitude", help="peak torque, Nm/kg (the paper's high level)"),
+    end_timing: float = typer.Option(44.6, "--end-timing", help="end of extension torque, % stride"),
+    mass: float = typer.Option(65.3, "--mass", help="body mass, kg"),
+    duration: float = typer.Option(40.0, "--duration", help="simulated seconds per point and seed (>= 30 strides at 40 s)"),
+    seeds: int = typer.Option(2, "--seeds", help="walking seeds averaged per point"),
+    workers: int = typer.Option(2, "--workers", help="parallel processes"),
+    config: Path | None = typer.Option(None, "--config", help="TOML/JSON with [controller] and [twin] tables"),
+    out: Path | None = OUT_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Sweep the series spring, then Kp, Ki and Kd on the twin, and choose the best setting."""
+    import pandas as pd
+    from rich.progress import Progress
+
+    from hipexo.config.files import build_model, load_section
+    from hipexo.control.config import ControllerConfig, ProfileParams
+    from hipexo.errors import InputError
+    from hipexo.tuning.figure import plot_sweeps
+    from hipexo.tuning.sweep import run_tuning
+
+    if duration < 30.0 or seeds < 1 or workers < 1:
+        raise InputError("--duration must be >= 30 s, --seeds and --workers >= 1")
+    from hipexo.twin.config import TwinConfig
+
+    base_c = load_section(config, "controller", ControllerConfig)
+    base_t = load_section(config, "twin", TwinConfig)
+    profile = build_model(ProfileParams, base_c.profile.model_dump()
+                          | {"magnitude_nm_per_kg": magnitude, "end_pct": end_timing}, "profile")
+    base_c = build_model(ControllerConfig, base_c.model_dump()
+                         | {"profile": profile, "body_mass_kg": mass}, "controller")
+    folder = out_dir("tune", out)
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("tuning sweeps", total=None)
+        result = run_tuning(base_c, base_t, duration_s=duration, seeds=tuple(range(seeds)),
+                            workers=workers,
+                            progress=lambda done, total: bar.update(task, completed=done, total=total))
+    table = pd.DataFrame(result.points)
+    table.insert(0, "simulated", True)
+    table.to_csv(folder / "tuning_points.csv", index=False)
+    plot_sweeps(result.sweeps, folder / "tuning.png")
+    summary = {"sweeps": result.sweeps, "best": result.best, "simulated": True,
+               "points_csv": folder / "tuning_points.csv", "figure": folder / "tuning.png"}
+    emit(summary, as_json, "hipexo tune (SIMULATED)")
