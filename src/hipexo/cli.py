@@ -46,6 +46,7 @@ def _root(
 #: inside its function so that `hipexo --help` stays fast.
 COMMANDS: list[tuple[str, str, str]] = [
     ("metabolic", "metabolic", "metabolic"),
+    ("tune", "tune", "tune"),
 ]
 
 
