@@ -281,3 +281,20 @@ def test_malformed_corpus_exit_code_2_on_the_command_line(tmp_path, capsys):
         assert err.startswith("hipexo: error:") and "\n" not in err, (name, err)
         assert phrase in err and str(path) in err, (name, err)
         assert captured.out == "", (name, captured.out)
+
+
+def test_breaths_from_table_validates_dataframes():
+    import pandas as pd
+
+    from hipexo.io.gas import breaths_from_table
+
+    df = pd.DataFrame({"time_s": [3.0, 6.0, 9.0], "vo2_l_per_min": [1.2, 1.2, None],
+                       "vco2_l_per_min": [1.0, 1.0, 1.0]})
+    out = breaths_from_table(df, source="trial 7")
+    np.testing.assert_allclose(out["vo2_ml_per_s"], [20.0, 20.0])
+    assert out.attrs["dropped_rows"] == 1
+    df["vo2_l_per_min"] = ["1.2", "oops", "1.3"]
+    with pytest.raises(InputError, match="trial 7: text 'oops'"):
+        breaths_from_table(df, source="trial 7")
+    with pytest.raises(InputError, match="trial 7: time not increasing"):
+        breaths_from_table(df.assign(time_s=[3.0, 2.0, 9.0], vo2_l_per_min=1.2), source="trial 7")

@@ -104,6 +104,31 @@ GRF_CONTACT_N = 20.0
 STRIDE_POINTS = 101
 OUTLIER_IQR_FACTOR = 1.5  # [Tukey]
 
+# --- controller and twin [paper §2.1-2.2, choice; "seed" = starting value, calibrated later] ---
+# SI gain = GAIN_SCALE x device gain, for Kp (m/s per N), Ki (m/s per N s), Kd (m/s per N/s).
+# Kp 95 at 4438 N/m: force-loop crossover k_eff x Kp_SI ~ 150 rad/s [choice, docs/control.md].
+GAIN_SCALE = 5.0e-4
+MOTOR_V_MAX_M_PER_S = 0.6  # cable velocity limit of the off-board motor [seed]
+MOTOR_A_MAX_M_PER_S2 = 40.0  # acceleration limit [seed]
+MOTOR_TAU_S = 0.010  # velocity-servo first-order lag [seed]
+MOTOR_DELAY_S = 0.003  # transport delay command -> motion (tether, bus) [seed]
+CABLE_STIFFNESS_N_PER_M = 60000.0  # Bowden cable [seed]
+TISSUE_STIFFNESS_N_PER_M = 15000.0  # thigh cuff / soft tissue interface [seed]
+LOAD_CELL_NOISE_N = 0.5  # white noise SD [seed]
+LOAD_CELL_BIAS_N = 0.2  # zero offset [choice]
+LOAD_CELL_RANGE_N = (-50.0, 1000.0)  # plausible readings; outside = sensor fault [choice]
+FLEXION_SPRING_NM_PER_RAD = 3.0  # passive flexion springs [choice: paper gives no data]
+FLEXION_SPRING_SLACK_RAD = 0.70  # springs taut below ~40 deg flexion, all through walking [choice]
+STRIDE_RESET_AFTER = 3  # consecutive rejected strides that restart T_est [choice]
+HEARTBEAT_PERIOD_S = 0.050  # remote-stop heartbeat interval in the twin [choice]
+# Normative walking for the twin (1.25 m/s treadmill walking)
+STRIDE_TIME_S = 1.10  # [Winter 1991, The Biomechanics and Motor Control of Human Gait]
+STRIDE_TIME_CV = 0.02  # stride-to-stride variability [Hausdorff 2005, J. NeuroEng. Rehabil. 2:19]
+STANCE_FRACTION = 0.62  # [Perry 1992, Gait Analysis]
+HIP_FLEXION_AT_HS_DEG = 25.0  # [Winter 1991]
+HIP_EXTENSION_PEAK_DEG = -15.0  # near 50 % stride [Winter 1991]
+GRF_NOISE_N = 1.0  # force-plate noise SD [choice]
+
 # --- virtual participants and the virtual study [DESIGN §5, paper §2.4/§3.2; choice] --------
 REST_METABOLIC_W_PER_KG = 1.4  # standing rest [DESIGN §5]
 NET_WALKING_W_PER_KG = 2.7  # No-Exo net walking at 1.25 m/s [DESIGN §5]

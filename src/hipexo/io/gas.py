@@ -149,6 +149,12 @@ def _clock_s(cell, decimal_comma: bool) -> tuple[float | None, bool]:
 
 
 def _column(rows, col, src, label, line_no, decimal_comma) -> np.ndarray:
+    cells = [row[col] if col < len(row) else None for row in rows]
+    if not decimal_comma:
+        try:  # fast path: every cell already a number (None -> NaN)
+            return np.array(cells, dtype=float)
+        except (TypeError, ValueError):
+            pass  # text somewhere: parse cell by cell to name it
     out = np.full(len(rows), np.nan)
     for k, row in enumerate(rows):
         cell = row[col] if col < len(row) else None
@@ -205,18 +211,13 @@ def _comment_meta(comments: list[str]) -> tuple[dict, bool, float | None]:
 
 
 # --- the two layouts ----------------------------------------------------------------------
-def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.DataFrame:
-    names = [_name(c) for c in header]
-    filled = [k for k, r in enumerate(rows) if not all(_is_blank(c) for c in r)]
-    rows, line_no = [rows[k] for k in filled], [line_no[k] for k in filled]
-    meta, simulated, mass = _comment_meta(comments)
+def _generic_columns(names: list[str], src: str) -> tuple[tuple[int, float], dict]:
+    """((time column, s per unit), {"vo2"|"vco2": (column, mL/s per unit)}) from the header."""
     tcols = [i for i, n in enumerate(names) if n in _GENERIC_TIME]
     if not tcols:
         odd = [n for n in names if n.startswith("time")]
         hint = f" ({odd[0]!r} names unsupported units)" if odd else ""
         raise InputError(f"{src}: no time column; expected time_s or time_min{hint}")
-    t = _column(rows, tcols[0], src, names[tcols[0]], line_no, decimal_comma)
-    t = t * _GENERIC_TIME[names[tcols[0]]]
     gas = {}
     for g in ("vo2", "vco2"):
         hits = [(i, _GENERIC_GAS.match(n)) for i, n in enumerate(names)]
@@ -231,13 +232,26 @@ def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.Dat
                 )
             raise InputError(f"{src}: no {g.upper()} column (expected {g}_ml_per_min or similar)")
         i, m = hits[0]
-        factor = _TO_ML_PER_S[(m.group(2), m.group(3))]
-        gas[g] = _column(rows, i, src, names[i], line_no, decimal_comma) * factor
+        gas[g] = (i, _TO_ML_PER_S[(m.group(2), m.group(3))])
+    return (tcols[0], _GENERIC_TIME[names[tcols[0]]]), gas
+
+
+def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.DataFrame:
+    names = [_name(c) for c in header]
+    filled = [k for k, r in enumerate(rows) if not all(_is_blank(c) for c in r)]
+    rows, line_no = [rows[k] for k in filled], [line_no[k] for k in filled]
+    meta, simulated, mass = _comment_meta(comments)
+    (tcol, tfactor), gas = _generic_columns(names, src)
+    t = _column(rows, tcol, src, names[tcol], line_no, decimal_comma) * tfactor
+    vo2, vco2 = (
+        _column(rows, gas[g][0], src, names[gas[g][0]], line_no, decimal_comma) * gas[g][1]
+        for g in ("vo2", "vco2")
+    )
     if "simulated" in names:
         j = names.index("simulated")
         flags = {_name(r[j]) for r in rows if j < len(r)}
         simulated = simulated or bool(flags & {"1", "1.0", "true", "yes", "simulated"})
-    return _finish(src, fmt, t, gas["vo2"], gas["vco2"], line_no, allow_ties=False, meta=meta,
+    return _finish(src, fmt, t, vo2, vco2, line_no, allow_ties=False, meta=meta,
                    simulated=simulated, mass=mass)
 
 
@@ -365,10 +379,19 @@ def read_gas_file(path: str | Path) -> pd.DataFrame:
 def breaths_from_table(df: pd.DataFrame, source: str = "table") -> pd.DataFrame:
     """Validate a DataFrame in the generic layout (units in the column names, e.g. the
     output of `hipexo.twin.breath.simulate_breaths`) and convert it to the reader's output."""
-    header = list(df.columns)
-    rows = df.to_numpy(dtype=object).tolist()
-    out = _generic(source, "generic-table", header, rows, list(range(1, len(rows) + 1)),
-                   [], False)
+    header = [str(c) for c in df.columns]
+    names = [_name(c) for c in header]
+    (tcol, tfactor), gas = _generic_columns(names, source)
+    cols = [tcol, gas["vo2"][0], gas["vco2"][0]]
+    if all(pd.api.types.is_numeric_dtype(df.iloc[:, c]) for c in cols):
+        t, vo2, vco2 = (df.iloc[:, c].to_numpy(dtype=float) for c in cols)
+        out = _finish(source, "generic-table", t * tfactor, vo2 * gas["vo2"][1],
+                      vco2 * gas["vco2"][1], np.arange(1, len(df) + 1), allow_ties=False,
+                      meta={}, simulated=False, mass=None)
+    else:
+        rows = df.to_numpy(dtype=object).tolist()
+        out = _generic(source, "generic-table", header, rows, list(range(1, len(rows) + 1)),
+                       [], False)
     out.attrs["simulated"] = bool(df.attrs.get("simulated", out.attrs["simulated"]))
     if df.attrs.get("body_mass_kg") is not None:
         out.attrs["body_mass_kg"] = float(df.attrs["body_mass_kg"])
