@@ -185,6 +185,9 @@ def test_cosmed_units_in_litres_and_without_units_row(tmp_path):
                  rows)
     check_values(read_gas_file(write_text(tmp_path / "n.csv", cosmed_grid(rows, units=None))),
                  rows)
+    stpd = [u if u != "mL/min" else "mL/min STPD" for u in UNITS]
+    check_values(read_gas_file(write_text(tmp_path / "s.csv", cosmed_grid(rows, units=stpd))),
+                 rows)
 
 
 def test_cosmed_equal_rounded_times_are_accepted(tmp_path):

@@ -259,7 +259,7 @@ def _cosmed_units(unit_cell, label, src) -> float:
     """mL/s per unit of the VO2/VCO2 column from its units cell (None: Cosmed's mL/min)."""
     if _is_blank(unit_cell):
         return 1.0 / 60.0
-    u = _name(unit_cell).replace(" ", "")
+    u = re.sub(r"\(?stpd\)?", "", _name(unit_cell)).replace(" ", "")  # "mL/min STPD" is mL/min
     if "kg" in u:
         raise InputError(f"{src}: {label} is per kg ({str(unit_cell).strip()}); export absolute {label} in mL/min")
     table = {"ml/min": 1.0 / 60.0, "l/min": 1000.0 / 60.0, "ml/s": 1.0, "l/s": 1000.0}
