@@ -96,6 +96,17 @@ def write_log(
     return path
 
 
+def _open_for_reading(path: Path) -> h5py.File:
+    """Open read-only; a log whose (SWMR) writer was killed before closing it still carries
+    the "open for write" flag, which only a SWMR read accepts."""
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        if "already open for write" not in str(exc):
+            raise
+        return h5py.File(path, "r", swmr=True)
+
+
 def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     """Read a hipexo log: (signals truncated to their common length, root attributes).
 
@@ -105,7 +116,7 @@ def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     if not path.exists():
         raise InputError(f"{path}: no such file")
     try:
-        with h5py.File(path, "r") as f:
+        with _open_for_reading(path) as f:
             if f.attrs.get("format") != FORMAT:
                 raise InputError(f"{path}: not a hipexo log (no format attribute '{FORMAT}')")
             attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
