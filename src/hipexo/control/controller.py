@@ -1,0 +1,289 @@
+"""The bilateral controller tick: one implementation for the real-time loop and the twin.
+
+`controller_tick` (numba) runs one 1 kHz step for both legs: stride phase from the belt GRF,
+desired torque from the profile, desired cable force, safety checks, and the PID force loop.
+All state lives in the arrays of `hipexo.control.state`, so the twin calls it from its compiled
+loop and `Controller.tick` calls it from Python, allocation-free.
+
+Order inside a tick (safety before the command leaves):
+1. clock (monotonic), load-cell freshness, remote stop and heartbeat;
+2. per leg: heel-strike detection, load-cell value, heel-strike timeout, desired torque and
+   force, commanded-force check;
+3. any fault latches on its leg and stops the other (`safety.OTHER_LEG`); a faulted leg gets
+   zero velocity, assistance off, integrator reset;
+4. otherwise the PID velocity command.
+
+Assistance starts once N strides are accepted, fading in over one estimated stride;
+`ramp_down` fades it out. With assistance off (and no fault) the loop keeps tracking zero net
+torque (spring compensation), so the wearer feels the device as transparent.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hipexo.control import safety
+from hipexo.control import state as S
+from hipexo.control.config import ControllerConfig, ProfileParams
+from hipexo.control.force import desired_force, net_torque
+from hipexo.control.phase import phase_ready, stride_pct, update_phase
+from hipexo.control.pid import pid_step
+from hipexo.control.profile import profile_torque
+
+
+@njit(cache=True)
+def controller_tick(
+    t_s, grf_n, force_n, angle_rad, sample_id, remote_stop, heartbeat_t_s, params, legs, shared, out
+):
+    """One tick for both legs. Inputs (2,) arrays; writes `out` (2, S.N_OUT); returns nothing."""
+    # 1. shared checks -------------------------------------------------------------------
+    t_prev = shared[S.S_T_PREV]
+    dt = params[S.P_DT_S] if math.isnan(t_prev) else t_s - t_prev
+    code_all = safety.NONE
+    if not dt > 0.0:  # time went backwards, stood still, or is NaN
+        code_all = safety.CLOCK
+        dt = params[S.P_DT_S]
+    else:
+        shared[S.S_T_PREV] = t_s
+    shared[S.S_N_TICKS] += 1.0
+    sid = float(sample_id)
+    if sid != shared[S.S_SAMPLE_ID] or math.isnan(shared[S.S_SAMPLE_T]):
+        shared[S.S_SAMPLE_ID] = sid
+        shared[S.S_SAMPLE_T] = t_s
+    elif t_s - shared[S.S_SAMPLE_T] >= params[S.P_STALE_S] - 1e-9 and code_all == safety.NONE:
+        code_all = safety.SENSOR_STALE
+    if code_all == safety.NONE:
+        code_all = safety.check_remote(t_s, remote_stop, heartbeat_t_s, params[S.P_HEARTBEAT_S])
+    if shared[S.S_RAMP_PENDING] == 1.0:
+        shared[S.S_RAMP_T0] = t_s
+        shared[S.S_RAMP_PENDING] = 0.0
+    ramp = 1.0
+    if not math.isnan(shared[S.S_RAMP_T0]):
+        ramp = 1.0 - (t_s - shared[S.S_RAMP_T0]) / max(shared[S.S_RAMP_DUR], 1e-9)
+        ramp = min(max(ramp, 0.0), 1.0)
+    fade_pending = shared[S.S_FADE_PENDING] == 1.0
+    shared[S.S_FADE_PENDING] = 0.0
+
+    # 2. per leg ---------------------------------------------------------------------------
+    for i in range(2):
+        leg = legs[i]
+        update_phase(t_s, grf_n[i], leg, params)
+        ready = phase_ready(leg, params)
+        s = stride_pct(t_s, leg)
+        t_est = leg[S.L_T_EST]
+        code = code_all
+        if code == safety.NONE:
+            code = safety.check_load_cell(
+                force_n[i], params[S.P_LC_MIN], params[S.P_LC_MAX], params[S.P_FUSE_N]
+            )
+        if code == safety.NONE and not math.isfinite(angle_rad[i]):
+            code = safety.SENSOR_ANGLE
+        if code == safety.NONE and ready:
+            if t_s - leg[S.L_HS_T] >= params[S.P_TIMEOUT_RATIO] * t_est:
+                code = safety.NO_HEEL_STRIKE
+        # assistance level: fade in over one stride once ready
+        if ready and leg[S.L_FAULT] == 0.0:
+            leg[S.L_LEVEL] = min(1.0, leg[S.L_LEVEL] + dt / t_est)
+        else:
+            leg[S.L_LEVEL] = 0.0
+        if fade_pending:
+            leg[S.L_FADE_T0] = t_s
+            leg[S.L_FADE_DUR] = t_est if ready else 0.0
+        w = 1.0
+        if leg[S.L_FADE_DUR] > 0.0:
+            w = min(max((t_s - leg[S.L_FADE_T0]) / leg[S.L_FADE_DUR], 0.0), 1.0)
+        tau = profile_torque(s, params[S.P_ONSET], params[S.P_PEAK], params[S.P_END], params[S.P_MAG_NM])
+        if w < 1.0:
+            tau_old = profile_torque(
+                s, params[S.P_OLD_ONSET], params[S.P_OLD_PEAK], params[S.P_OLD_END], params[S.P_OLD_MAG_NM]
+            )
+            tau = w * tau + (1.0 - w) * tau_old
+        tau *= leg[S.L_LEVEL] * ramp
+        f_des = desired_force(
+            tau, angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K], params[S.P_FLEX_SLACK],
+            params[S.P_PRETENSION],
+        )
+        if code == safety.NONE and not f_des <= params[S.P_FUSE_N]:
+            code = safety.FORCE_COMMANDED
+        if code != safety.NONE and leg[S.L_FAULT] == 0.0:
+            leg[S.L_FAULT] = code
+            leg[S.L_FAULT_T] = t_s
+        out[i, S.O_STRIDE_PCT] = s
+        out[i, S.O_DES_TORQUE] = tau
+        out[i, S.O_DES_FORCE] = f_des
+        out[i, S.O_ACT_TORQUE] = net_torque(
+            force_n[i], angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K], params[S.P_FLEX_SLACK]
+        )
+        out[i, S.O_ASSIST] = 1.0 if ready and leg[S.L_LEVEL] * ramp > 0.0 else 0.0
+
+    # 3./4. bilateral stop or PID ----------------------------------------------------------
+    any_fault = legs[0, S.L_FAULT] != 0.0 or legs[1, S.L_FAULT] != 0.0
+    for i in range(2):
+        leg = legs[i]
+        if any_fault:
+            if leg[S.L_FAULT] == 0.0:
+                leg[S.L_FAULT] = safety.OTHER_LEG
+                leg[S.L_FAULT_T] = t_s
+            leg[S.L_LEVEL] = 0.0
+            leg[S.L_INTEG] = 0.0
+            out[i, S.O_VELOCITY] = 0.0
+            out[i, S.O_DES_TORQUE] = 0.0
+            out[i, S.O_DES_FORCE] = 0.0
+            out[i, S.O_ASSIST] = 0.0
+        else:
+            if out[i, S.O_ASSIST] == 0.0:
+                leg[S.L_INTEG] = 0.0
+            e = out[i, S.O_DES_FORCE] - force_n[i]
+            out[i, S.O_VELOCITY] = pid_step(
+                e, force_n[i], dt, params[S.P_KP], params[S.P_KI], params[S.P_KD], params[S.P_V_MAX],
+                params[S.P_I_MAX], params[S.P_DFILT_HZ], leg,
+            )
+        out[i, S.O_FAULT] = leg[S.L_FAULT]
+
+
+def _leg_index(leg: int | str) -> int:
+    if leg in (0, "r", "right"):
+        return 0
+    if leg in (1, "l", "left"):
+        return 1
+    raise ValueError(f"leg must be 0/'r' or 1/'l', got {leg!r}")
+
+
+class Controller:
+    """The bilateral controller for use from Python (the real-time loop).
+
+    Example
+    -------
+    >>> c = Controller(ControllerConfig())
+    >>> z = np.zeros(2)
+    >>> v = c.tick(0.0, z, np.full(2, 20.0), z, 0, False, 0.0)
+    >>> v.shape, bool(c.assist_on.any())
+    ((2,), False)
+    """
+
+    def __init__(self, config: ControllerConfig | None = None):
+        self.config = config if config is not None else ControllerConfig()
+        self.params = self.config.to_params()
+        self.legs, self.shared, self.out = S.new_state()
+        self._inputs: tuple = (np.zeros(2), np.zeros(2), np.zeros(2))
+
+    def tick(
+        self,
+        t_s: float,
+        grf_vertical_n: np.ndarray,
+        cable_force_n: np.ndarray,
+        hip_angle_rad: np.ndarray,
+        sample_id: int,
+        remote_stop: bool,
+        heartbeat_t_s: float,
+    ) -> np.ndarray:
+        """One control tick; returns the (2,) motor velocity command, m/s (right, left)."""
+        grf = np.asarray(grf_vertical_n, dtype=np.float64)
+        force = np.asarray(cable_force_n, dtype=np.float64)
+        angle = np.asarray(hip_angle_rad, dtype=np.float64)
+        controller_tick(
+            float(t_s), grf, force, angle, int(sample_id), bool(remote_stop),
+            float(heartbeat_t_s), self.params, self.legs, self.shared, self.out,
+        )
+        self._inputs = (grf, force, angle)
+        return self.out[:, S.O_VELOCITY].copy()
+
+    def tick_frame(self, frame) -> np.ndarray:
+        """`tick` from a `hipexo.device.base.SensorFrame`."""
+        return self.tick(
+            frame.t_s, frame.grf_vertical_n, frame.cable_force_n, frame.hip_angle_rad,
+            frame.sample_id, frame.remote_stop, frame.heartbeat_t_s,
+        )
+
+    # --- outputs of the last tick (copies, (2,) right/left) -------------------------------
+    @property
+    def velocity_cmd_m_per_s(self) -> np.ndarray:
+        return self.out[:, S.O_VELOCITY].copy()
+
+    @property
+    def stride_pct(self) -> np.ndarray:
+        return self.out[:, S.O_STRIDE_PCT].copy()
+
+    @property
+    def desired_torque_nm(self) -> np.ndarray:
+        return self.out[:, S.O_DES_TORQUE].copy()
+
+    @property
+    def desired_force_n(self) -> np.ndarray:
+        return self.out[:, S.O_DES_FORCE].copy()
+
+    @property
+    def actual_torque_nm(self) -> np.ndarray:
+        return self.out[:, S.O_ACT_TORQUE].copy()
+
+    @property
+    def assist_on(self) -> np.ndarray:
+        return self.out[:, S.O_ASSIST] > 0.0
+
+    @property
+    def fault(self) -> np.ndarray:
+        """Latched fault code per leg (0 = none), see `hipexo.control.safety`."""
+        return self.legs[:, S.L_FAULT].astype(np.int64)
+
+    @property
+    def stride_period_s(self) -> np.ndarray:
+        """Stride period estimate per leg, s (NaN until a stride is accepted)."""
+        return self.legs[:, S.L_T_EST].copy()
+
+    def fault_reason(self, leg: int | str) -> str:
+        """Why leg `leg` (0/'r' or 1/'l') is in fault, with the time it latched."""
+        i = _leg_index(leg)
+        code = int(self.legs[i, S.L_FAULT])
+        reason = safety.FAULT_REASONS.get(code, f"unknown fault code {code}")
+        if code == safety.NONE:
+            return reason
+        return f"{reason} (code {code}, at t = {self.legs[i, S.L_FAULT_T]:.3f} s)"
+
+    # --- commands ---------------------------------------------------------------------------
+    def set_profile(self, profile: ProfileParams) -> None:
+        """Switch to `profile`, cross-fading from the current one over one estimated stride."""
+        p = self.params
+        p[S.P_OLD_ONSET : S.P_OLD_MAG_NM + 1] = p[S.P_ONSET : S.P_MAG_NM + 1]
+        p[S.P_ONSET : S.P_MAG_NM + 1] = self.config.profile_array(profile)
+        self.shared[S.S_FADE_PENDING] = 1.0
+
+    def ramp_down(self, duration_s: float) -> None:
+        """Fade assistance to zero over `duration_s` from the next tick (a clean stop)."""
+        self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)
+        self.shared[S.S_RAMP_PENDING] = 1.0
+
+    def resume(self) -> None:
+        """Undo `ramp_down`: assistance fades back in over one stride."""
+        self.shared[S.S_RAMP_T0] = np.nan
+        self.shared[S.S_RAMP_PENDING] = 0.0
+        self.legs[:, S.L_LEVEL] = 0.0
+
+    def reset_faults(self) -> None:
+        """Clear latched faults. The stride estimate restarts: N new strides before assisting."""
+        legs = self.legs
+        legs[:, S.L_FAULT] = 0.0
+        legs[:, S.L_FAULT_T] = 0.0
+        legs[:, S.L_LEVEL] = 0.0
+        legs[:, S.L_INTEG] = 0.0
+        legs[:, S.L_FILT_INIT] = 0.0
+        legs[:, S.L_N_ACC] = 0.0
+        legs[:, S.L_REJECT_RUN] = 0.0
+        legs[:, S.L_BUF_POS] = 0.0
+        legs[:, S.L_T_EST] = np.nan
+        legs[:, S.L_HS_T] = np.nan
+        self.shared[S.S_SAMPLE_T] = np.nan
+
+    def snapshot(self) -> dict[str, float]:
+        """The last tick's values named as log signals (`stride_pct_r`, `fault_l`, ...)."""
+        grf, force, angle = self._inputs
+        snap: dict[str, float] = {"t_s": float(self.shared[S.S_T_PREV])}
+        for i, leg in enumerate(("r", "l")):
+            for col, name in enumerate(S.OUT_SIGNALS):
+                snap[f"{name}_{leg}"] = float(self.out[i, col])
+            snap[f"measured_force_n_{leg}"] = float(force[i])
+            snap[f"hip_angle_rad_{leg}"] = float(angle[i])
+            snap[f"grf_vertical_n_{leg}"] = float(grf[i])
+        return snap

@@ -1,0 +1,57 @@
+"""PID on the cable-force error, output = motor (cable) velocity command (DESIGN §4).
+
+    e = F_des - F_meas
+    v = Kp e + Ki integral(e dt) - Kd d(F_filt)/dt,   clamped to +-v_max
+
+Derivative on the measurement, not the error (no derivative kick when F_des jumps), after a
+first-order 30 Hz low-pass that keeps the 0.5 N load-cell noise from reaching the motor. The
+integrator is clamped to +-i_max (N s) and reset by the caller whenever assistance is off.
+
+Units. The gains arrive here in SI: Kp in m/s per N, Ki in m/s per (N s), Kd in m/s per (N/s).
+The user-facing gains (`ControllerConfig.kp` ...) are in the device's units, as on the
+HuMoTech/Simulink panel; SI gain = `gain_scale` x device gain, one documented scale for all
+three (`hipexo.control.config`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from hipexo.control.state import L_FILT_F, L_FILT_INIT, L_INTEG
+
+
+@njit(cache=True)
+def lowpass_alpha(dt_s: float, cutoff_hz: float) -> float:
+    """Smoothing factor of a first-order low-pass (backward Euler) with cutoff `cutoff_hz`."""
+    rc = 1.0 / (2.0 * math.pi * cutoff_hz)
+    return dt_s / (dt_s + rc)
+
+
+@njit(cache=True)
+def pid_step(
+    error_n: float,
+    measured_n: float,
+    dt_s: float,
+    kp: float,
+    ki: float,
+    kd: float,
+    v_max: float,
+    i_max: float,
+    cutoff_hz: float,
+    leg,
+) -> float:
+    """One PID update for one leg (state in `leg`); returns the velocity command, m/s."""
+    if leg[L_FILT_INIT] == 0.0:
+        leg[L_FILT_F] = measured_n
+        leg[L_FILT_INIT] = 1.0
+        d_meas = 0.0
+    else:
+        prev = leg[L_FILT_F]
+        leg[L_FILT_F] = prev + lowpass_alpha(dt_s, cutoff_hz) * (measured_n - prev)
+        d_meas = (leg[L_FILT_F] - prev) / dt_s
+    integ = leg[L_INTEG] + error_n * dt_s
+    leg[L_INTEG] = min(max(integ, -i_max), i_max)
+    v = kp * error_n + ki * leg[L_INTEG] - kd * d_meas
+    return min(max(v, -v_max), v_max)

@@ -1,0 +1,76 @@
+"""Safety: latched fault codes, checked every tick before the command leaves (DESIGN §4).
+
+A fault latches: it stays until `Controller.reset_faults()`. While latched the controller
+commands zero motor velocity and assistance is off. Both legs stop together: the leg where the
+fault arose keeps its own code, the other leg latches `OTHER_LEG` (a bilateral device does not
+keep assisting one side while the other is in an unknown state).
+
+Fail-safe policy: a stopped motor is the safe state for this tethered device. The cable is
+driven from an off-board motor; with the motor stopped nothing adds energy, the 300 N software
+fuse and the mechanical rope fuse (paper §2.1) bound the force, and the wearer can always walk
+unassisted.
+
+Missing heel strikes (none within 1.3 T_est) also latch (`NO_HEEL_STRIKE`): the stride phase is
+then unknown, so any torque would be applied at the wrong time; re-arming silently after the
+next few strides would hide a sensor or belt problem from the experimenter (choice).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+NONE = 0
+FORCE_MEASURED = 1
+FORCE_COMMANDED = 2
+SENSOR_NAN = 3
+SENSOR_RANGE = 4
+SENSOR_STALE = 5
+REMOTE_STOP = 6
+HEARTBEAT_LOSS = 7
+NO_HEEL_STRIKE = 8
+OTHER_LEG = 9
+CLOCK = 10
+SENSOR_ANGLE = 11
+
+#: Human-readable reason of every code.
+FAULT_REASONS = {
+    NONE: "no fault",
+    FORCE_MEASURED: "measured cable force above the software fuse (300 N)",
+    FORCE_COMMANDED: "commanded cable force above the software fuse (300 N)",
+    SENSOR_NAN: "load cell returned NaN",
+    SENSOR_RANGE: "load cell reading out of its plausible range",
+    SENSOR_STALE: "load cell stale (no new sample within 5 ms)",
+    REMOTE_STOP: "remote stop pressed",
+    HEARTBEAT_LOSS: "remote-stop heartbeat lost",
+    NO_HEEL_STRIKE: "no heel strike within 1.3 x the stride period estimate",
+    OTHER_LEG: "the other leg faulted",
+    CLOCK: "clock went backwards (time stamps must be monotonic)",
+    SENSOR_ANGLE: "hip angle not finite",
+}
+
+#: Codes that count as a software-fuse trip.
+FUSE_CODES = (FORCE_MEASURED, FORCE_COMMANDED)
+
+
+@njit(cache=True)
+def check_load_cell(force_n: float, lc_min_n: float, lc_max_n: float, fuse_n: float) -> int:
+    """Fault code of one load-cell reading (NaN, out of range, above the fuse), else NONE."""
+    if math.isnan(force_n):
+        return SENSOR_NAN
+    if force_n < lc_min_n or force_n > lc_max_n:
+        return SENSOR_RANGE
+    if force_n > fuse_n:
+        return FORCE_MEASURED
+    return NONE
+
+
+@njit(cache=True)
+def check_remote(t_s: float, remote_stop: bool, heartbeat_t_s: float, timeout_s: float) -> int:
+    """Fault code of the remote stop and its heartbeat, else NONE."""
+    if remote_stop:
+        return REMOTE_STOP
+    if not (t_s - heartbeat_t_s < timeout_s - 1e-9):  # also catches a NaN heartbeat time
+        return HEARTBEAT_LOSS
+    return NONE

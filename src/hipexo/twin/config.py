@@ -1,0 +1,56 @@
+"""Digital-twin parameters (pydantic), SI units, with the source of every default.
+
+Defaults are the seed values of the hipexo design (tagged [seed] in `hipexo.config.defaults`):
+motor lag 10 ms, transport delay 3 ms, 0.6 m/s and 40 m/s^2 limits, 60 kN/m cable, 15 kN/m soft
+tissue, 0.5 N load-cell noise; the paper's optimised series spring (4438 N/m, paper §3.1);
+normative walking (stride 1.1 s, 2 % stride-to-stride variability, 62 % stance). They are
+starting values to be calibrated against the paper's tuning results (docs/twin.md).
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from hipexo.config import defaults as D
+
+
+class TwinConfig(BaseModel):
+    """Physics of the simulated device and the simulated walker."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    # series elasticity [paper §3.1; seed]
+    spring_stiffness_n_per_m: float = Field(D.SPRING_STIFFNESS_N_PER_M, gt=0.0)
+    cable_stiffness_n_per_m: float = Field(D.CABLE_STIFFNESS_N_PER_M, gt=0.0)
+    tissue_stiffness_n_per_m: float = Field(D.TISSUE_STIFFNESS_N_PER_M, gt=0.0)
+    lever_arm_m: float = Field(D.LEVER_ARM_M, gt=0.0, description="cable moment arm, m")
+    # passive flexion springs (the true ones; the controller has its own model) [choice]
+    flexion_spring_nm_per_rad: float = Field(D.FLEXION_SPRING_NM_PER_RAD, ge=0.0)
+    flexion_spring_slack_rad: float = D.FLEXION_SPRING_SLACK_RAD
+    # motor velocity servo [seed]
+    motor_tau_s: float = Field(D.MOTOR_TAU_S, gt=0.0, description="first-order lag, s")
+    motor_delay_s: float = Field(D.MOTOR_DELAY_S, ge=0.0, le=0.1, description="transport delay, s")
+    v_max_m_per_s: float = Field(D.MOTOR_V_MAX_M_PER_S, gt=0.0)
+    a_max_m_per_s2: float = Field(D.MOTOR_A_MAX_M_PER_S2, gt=0.0)
+    # sensors
+    load_cell_noise_n: float = Field(D.LOAD_CELL_NOISE_N, ge=0.0, description="white noise SD, N")
+    load_cell_bias_n: float = D.LOAD_CELL_BIAS_N
+    grf_noise_n: float = Field(D.GRF_NOISE_N, ge=0.0)
+    heartbeat_period_s: float = Field(D.HEARTBEAT_PERIOD_S, gt=0.0)
+    # walking [Winter 1991; Hausdorff 2005; Perry 1992]
+    stride_time_s: float = Field(D.STRIDE_TIME_S, gt=0.3, lt=3.0)
+    stride_time_cv: float = Field(D.STRIDE_TIME_CV, ge=0.0, le=0.2)
+    stance_fraction: float = Field(D.STANCE_FRACTION, gt=0.3, lt=0.9)
+    hip_flexion_at_hs_deg: float = D.HIP_FLEXION_AT_HS_DEG
+    hip_extension_peak_deg: float = D.HIP_EXTENSION_PEAK_DEG
+    exo_mass_kg: float = Field(D.EXO_MASS_KG, ge=0.0, description="adds to body weight on the belts")
+    dt_s: float = Field(D.CONTROL_DT_S, gt=0.0, le=0.01, description="physics and control tick, s")
+
+    @property
+    def k_eff_n_per_m(self) -> float:
+        """Series stiffness of spring, cable and tissue: 1/k = sum of 1/k_i, N/m."""
+        return 1.0 / (
+            1.0 / self.spring_stiffness_n_per_m
+            + 1.0 / self.cable_stiffness_n_per_m
+            + 1.0 / self.tissue_stiffness_n_per_m
+        )

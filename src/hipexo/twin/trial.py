@@ -1,0 +1,237 @@
+"""One simulated walking trial: the real controller tick driving the twin (SIMULATED).
+
+The walking (hip angles, GRFs) and the sensor streams are precomputed, vectorised; then one
+compiled loop runs, per 1 ms tick: load-cell sample of the true cable force -> the SAME njit
+`controller_tick` the real-time loop uses -> actuator physics step. Every log signal is
+recorded for both legs; tracking metrics come from the true heel strikes of the walking
+generator, over the strides where assistance was fully on (faded in, no fault).
+
+Example
+-------
+>>> r = run_trial(duration_s=10.0, seed=1)
+>>> sorted(r.heel_strikes_s), r.signals["t_s"].size
+(['l', 'r'], 10000)
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from hipexo.analysis.tracking import complete_strides, tracking_metrics
+from hipexo.control import safety
+from hipexo.control import state as S
+from hipexo.control.config import ControllerConfig
+from hipexo.control.controller import controller_tick
+from hipexo.control.force import flexion_spring_torque
+from hipexo.errors import InputError
+from hipexo.twin import actuator as A
+from hipexo.twin.config import TwinConfig
+from hipexo.twin.faults import EXPECTED_CODE, check_kind, due_tick, sensor_streams
+from hipexo.twin.walking import generate_walking
+
+# diagnostics recorded per tick and leg besides the controller outputs
+D_TRUE_FORCE = 0
+D_LEVEL = 1
+D_HS_T = 2
+D_T_EST = 3
+D_MOTOR_V = 4
+D_MEASURED = 5
+N_DIAG = 6
+
+#: JSON keys of the trial metrics averaged over the two legs.
+MEAN_KEYS = (
+    "within_stride_rmse_nm",
+    "between_stride_rmse_nm",
+    "oscillation_level",
+    "peak_desired_torque_nm",
+    "peak_actual_torque_nm",
+    "actual_end_timing_pct",
+    "actual_end_timing_threshold_pct",
+    "actual_peak_magnitude_nm_per_kg",
+    "profile_rmse_nm",
+    "within_stride_rmse_pct",
+    "between_stride_rmse_pct",
+    "profile_rmse_pct",
+    "oscillation_rms_pct",
+)
+
+
+@njit(cache=True)
+def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, shared, out,
+             act_params, act_state, delay_line, rec):
+    """The compiled trial loop; fills `rec` (N_OUT + N_DIAG, 2, n): outputs, then diagnostics."""
+    meas = np.zeros(2)
+    v_cmd = np.zeros(2)
+    for k in range(t.shape[0]):
+        fresh = k == 0 or sample_id[k] != sample_id[k - 1]
+        for i in range(2):
+            f = A.cable_force(act_state[i, A.X_M], theta[k, i], act_params)
+            rec[S.N_OUT + D_TRUE_FORCE, i, k] = f
+            if fresh:  # a stale sensor keeps reporting its last value
+                meas[i] = f + lc_add[k, i]
+        controller_tick(t[k], grf[k], meas, theta[k], sample_id[k], remote[k], heartbeat[k],
+                        params, legs, shared, out)
+        for i in range(2):
+            for c in range(S.N_OUT):
+                rec[c, i, k] = out[i, c]
+            rec[S.N_OUT + D_LEVEL, i, k] = legs[i, S.L_LEVEL]
+            rec[S.N_OUT + D_HS_T, i, k] = legs[i, S.L_HS_T]
+            rec[S.N_OUT + D_T_EST, i, k] = legs[i, S.L_T_EST]
+            rec[S.N_OUT + D_MOTOR_V, i, k] = act_state[i, A.V_M]
+            rec[S.N_OUT + D_MEASURED, i, k] = meas[i]
+            v_cmd[i] = out[i, S.O_VELOCITY]
+        A.actuator_step(v_cmd, act_params, act_state, delay_line)
+
+
+@dataclass
+class TrialResult:
+    """Outcome of `run_trial`. All of it is SIMULATED data."""
+
+    signals: dict[str, np.ndarray]
+    heel_strikes_s: dict[str, np.ndarray]
+    metrics: dict
+    faults: list[dict]
+    config: dict
+    diagnostics: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    simulated: bool = True
+
+    def write_log(self, path: Path) -> Path:
+        """Write the HDF5 log (every 1 kHz signal, both legs), labelled simulated."""
+        # The log format belongs to the runtime layer; imported here only, on demand.
+        from hipexo.runtime.logfile import write_log
+        attrs = {f"heel_strikes_s_{leg}": np.asarray(v) for leg, v in self.heel_strikes_s.items()}
+        attrs["faults_json"] = json.dumps(self.faults, default=float)
+        attrs["metrics_json"] = json.dumps({k: v for k, v in self.metrics.items()}, default=float)
+        return write_log(Path(path), self.signals, simulated=True, config=self.config, attrs=attrs)
+
+
+def _signals(t, streams, theta, rec, diag) -> dict[str, np.ndarray]:
+    from hipexo.runtime.logfile import signal_names  # the log layout's names and order
+    per = {
+        "stride_pct": rec[S.O_STRIDE_PCT],
+        "desired_torque_nm": rec[S.O_DES_TORQUE],
+        "actual_torque_nm": rec[S.O_ACT_TORQUE],
+        "desired_force_n": rec[S.O_DES_FORCE],
+        "measured_force_n": diag[D_MEASURED],
+        "velocity_cmd_m_per_s": rec[S.O_VELOCITY],
+        "hip_angle_rad": theta.T,
+        "grf_vertical_n": streams.grf_vertical_n.T,
+        "assist_on": rec[S.O_ASSIST].astype(np.uint8),
+        "fault": rec[S.O_FAULT].astype(np.int8),
+    }
+    sig = {"t_s": t}
+    for name in signal_names()[1:]:
+        base, leg = name.rsplit("_", 1)
+        sig[name] = np.ascontiguousarray(per[base][0 if leg == "r" else 1])
+    return sig
+
+
+def _fault_events(t, rec) -> list[dict]:
+    events = []
+    for i, leg in enumerate("rl"):
+        codes = rec[S.O_FAULT, i]
+        hit = np.nonzero(codes != 0)[0]
+        if hit.size:
+            code = int(codes[hit[0]])
+            events.append({"leg": leg, "code": code, "reason": safety.FAULT_REASONS.get(code, ""),
+                           "t_s": float(t[hit[0]])})
+    return events
+
+
+def _injected(streams, t, rec, diag, cc: ControllerConfig) -> dict:
+    kind = streams.inject
+    due = due_tick(streams, t, cc.load_cell_stale_s, cc.heartbeat_timeout_s,
+                   diag[D_HS_T, 0], diag[D_T_EST, 0], cc.stride_timeout_ratio)
+    stopped = (rec[S.O_VELOCITY, 0] == 0) & (rec[S.O_VELOCITY, 1] == 0)
+    stopped &= (rec[S.O_FAULT, 0] != 0) & (rec[S.O_FAULT, 1] != 0)
+    hits = np.nonzero(stopped[due:])[0] if due < t.size else np.array([], int)
+    first = due + int(hits[0]) if hits.size else -1
+    code = int(rec[S.O_FAULT, 0, first]) if first >= 0 else 0
+    return {
+        "kind": kind,
+        "t_s": float(t[streams.inject_tick]),
+        "detectable_t_s": float(t[min(due, t.size - 1)]),
+        "ticks_to_zero_command": first - due if first >= 0 else None,
+        "latched": bool(first >= 0 and stopped[first:].all()),
+        "code": code,
+        "expected_code": EXPECTED_CODE[kind],
+        "reason": safety.FAULT_REASONS.get(code, ""),
+        "max_force_after_n": float(np.nanmax(diag[D_TRUE_FORCE][:, first:])) if first >= 0 else None,
+    }
+
+
+def run_trial(
+    controller: ControllerConfig | None = None,
+    twin: TwinConfig | None = None,
+    duration_s: float = 60.0,
+    seed: int = 0,
+    inject: str | None = None,
+    inject_at_s: float | None = None,
+) -> TrialResult:
+    """Simulate one bilateral walking trial of the controller on the twin."""
+    t_start = time.perf_counter()
+    cc = controller if controller is not None else ControllerConfig()
+    tc = twin if twin is not None else TwinConfig()
+    check_kind(inject)
+    if abs(cc.dt_s - tc.dt_s) > 1e-12:
+        raise InputError(f"controller tick {cc.dt_s} s differs from the twin's {tc.dt_s} s")
+    if not (duration_s >= 1.0 and np.isfinite(duration_s)):
+        raise InputError(f"duration must be at least 1 s, got {duration_s}")
+    walking = generate_walking(duration_s, cc.body_mass_kg, seed, tc)
+    streams = sensor_streams(walking, tc, np.random.default_rng([seed, 1]), inject, inject_at_s)
+    t = walking.t_s
+    theta = walking.hip_angle_rad
+    params = cc.to_params()
+    legs, shared, out = S.new_state()
+    act_p = A.actuator_params(tc)
+    f0 = np.array([max(cc.pretension_n, flexion_spring_torque(
+        theta[0, i], tc.flexion_spring_nm_per_rad, tc.flexion_spring_slack_rad) / tc.lever_arm_m)
+        for i in range(2)])
+    act_s, delay = A.new_actuator(act_p, theta[0], f0)
+    n = t.size
+    rec = np.empty((S.N_OUT + N_DIAG, 2, n))
+    simulate(t, streams.grf_vertical_n, theta, streams.load_cell_add_n, streams.sample_id,
+             streams.remote_stop, streams.heartbeat_t_s, params, legs, shared, out, act_p,
+             act_s, delay, rec)
+    rec, diag = rec[: S.N_OUT], rec[S.N_OUT :]
+    signals = _signals(t, streams, theta, rec, diag)
+    metrics = trial_metrics(signals, diag, walking.heel_strikes_s, cc.body_mass_kg)
+    events = _fault_events(t, rec)
+    metrics["fuse_trips"] = sum(e["code"] in safety.FUSE_CODES for e in events)
+    faults = [_injected(streams, t, rec, diag, cc)] if inject else events
+    metrics["simulated_s"] = float(n * tc.dt_s)
+    metrics["wall_s"] = time.perf_counter() - t_start
+    metrics["simulated"] = True
+    config = {"controller": cc.model_dump(mode="json"), "twin": tc.model_dump(mode="json"),
+              "duration_s": duration_s, "seed": seed, "inject": inject, "inject_at_s": inject_at_s}
+    diagnostics = {"true_force_n": diag[D_TRUE_FORCE].T, "assist_level": diag[D_LEVEL].T,
+                   "detected_heel_strike_s": diag[D_HS_T].T,
+                   "stride_period_est_s": diag[D_T_EST].T, "motor_velocity_m_per_s": diag[D_MOTOR_V].T}
+    return TrialResult(signals, dict(walking.heel_strikes_s), metrics, faults, config, diagnostics)
+
+
+def trial_metrics(signals: dict, diag: np.ndarray, heel_strikes_s: dict, mass_kg: float) -> dict:
+    """Tracking metrics per leg and their two-leg means (NaN where no stride qualifies)."""
+    t = signals["t_s"]
+    per_leg = {}
+    for i, leg in enumerate("rl"):
+        ok = (signals[f"assist_on_{leg}"] == 1) & (signals[f"fault_{leg}"] == 0)
+        ok &= diag[D_LEVEL, i] >= 1.0
+        hs = heel_strikes_s[leg]
+        try:
+            strides_ok = complete_strides(t, ok, hs)
+            per_leg[leg] = tracking_metrics(t, signals[f"actual_torque_nm_{leg}"],
+                                            signals[f"desired_torque_nm_{leg}"], hs, mass_kg,
+                                            strides_ok)
+        except InputError:
+            per_leg[leg] = {key: float("nan") for key in MEAN_KEYS} | {"strides": 0}
+    metrics = {key: float(np.mean([per_leg[leg][key] for leg in "rl"])) for key in MEAN_KEYS}
+    metrics["strides"] = {leg: per_leg[leg]["strides"] for leg in "rl"}
+    metrics["legs"] = per_leg
+    return metrics
