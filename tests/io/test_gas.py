@@ -151,6 +151,21 @@ def test_cosmed_xlsx_as_omnia_writes_it(tmp_path):
     assert df.attrs["meta"]["ID code"] == "P01" and df.attrs["dropped_rows"] == 0
 
 
+def test_xlsx_breaths_found_on_a_sheet_not_named_data(tmp_path):
+    import openpyxl
+
+    wb = openpyxl.Workbook()
+    wb.active.title = "Summary"
+    wb.active["A1"] = "nothing here"
+    ws = wb.create_sheet("Dati")  # e.g. a localised export
+    for r, row in enumerate(cosmed_grid(breaths(5)), start=1):
+        for c, v in enumerate(row, start=1):
+            if v is not None:
+                ws.cell(r, c, v)
+    wb.save(tmp_path / "it.xlsx")
+    check_values(read_gas_file(tmp_path / "it.xlsx"), breaths(5))
+
+
 def test_cosmed_xlsx_with_day_fraction_times(tmp_path):
     rows = breaths()
     grid = cosmed_grid(rows, time_cell=lambda t: t / 86400.0)
@@ -228,6 +243,8 @@ def _corpus(tmp_path):
     text("all_missing.csv", GENERIC + "3,,1000\n6,1200,\n", "no valid breaths")
     text("not_gas.csv", "a,b\n1,2\n", "no VO2 column")
     text("legacy.xls", "binary", ".xls")
+    (tmp_path / "binary.csv").write_bytes(b"PK\x03\x04\x00\x00\xff\xfe,1\n")
+    files["binary.csv"] = (tmp_path / "binary.csv", "not a text table")
     text("corrupt.xlsx", "this is not a zip file", "not a readable Excel workbook")
     no_vco2 = [h for h in HEADER if h != "VCO2"]
     units_no_vco2 = [u for h, u in zip(HEADER, UNITS, strict=True) if h != "VCO2"]

@@ -66,8 +66,16 @@ def _grid_from_xlsx(path: Path, src: str) -> tuple[list[list], list[int], list[s
     except Exception as exc:  # zip/xml errors: not a workbook
         raise InputError(f"{src}: not a readable Excel workbook ({type(exc).__name__})") from None
     try:
-        ws = wb["Data"] if "Data" in wb.sheetnames else wb.worksheets[0]
-        rows = [list(r) for r in ws.iter_rows(values_only=True)]
+        # Omnia puts the breaths in sheet "Data"; otherwise take the first sheet with a table.
+        order = sorted(wb.worksheets, key=lambda ws: ws.title != "Data")
+        rows = []
+        for k, ws in enumerate(order):
+            sheet = [list(r) for r in ws.iter_rows(values_only=True)]
+            if k == 0:
+                rows = sheet
+            if _find_header(sheet) is not None:
+                rows = sheet
+                break
     finally:
         wb.close()
     return rows, list(range(1, len(rows) + 1)), []
@@ -83,21 +91,22 @@ def _decode(path: Path) -> str:
     return raw.decode("latin-1")
 
 
-def _grid_from_text(path: Path) -> tuple[list[list], list[int], list[str], str]:
+def _grid_from_text(path: Path, src: str) -> tuple[list[list], list[int], list[str], str]:
     text = _decode(path)
     lines = text.splitlines()
     comments = [ln.lstrip()[1:].strip() for ln in lines if ln.lstrip().startswith("#")]
     numbered = [(i + 1, ln) for i, ln in enumerate(lines) if not ln.lstrip().startswith("#")]
-    best = None
-    for delim in (",", ";", "\t"):
-        rows = [list(r) for r in csv.reader([ln for _, ln in numbered], delimiter=delim)]
-        if _find_header(rows) is not None:
-            best = (rows, delim)
-            break
-    if best is None:
-        rows = [list(r) for r in csv.reader([ln for _, ln in numbered], delimiter=",")]
-        best = (rows, ",")
-    return best[0], [n for n, _ in numbered], comments, best[1]
+    if "\x00" in text:
+        raise InputError(f"{src}: not a text table (binary content)")
+    body = [ln for _, ln in numbered]
+    try:
+        for delim in (",", ";", "\t"):
+            rows = [list(r) for r in csv.reader(body, delimiter=delim)]
+            if _find_header(rows) is not None:
+                return rows, [n for n, _ in numbered], comments, delim
+        return [list(r) for r in csv.reader(body)], [n for n, _ in numbered], comments, ","
+    except csv.Error as exc:
+        raise InputError(f"{src}: not a readable text table ({exc})") from None
 
 
 def _find_header(rows: Sequence[Sequence]) -> int | None:
@@ -359,7 +368,7 @@ def read_gas_file(path: str | Path) -> pd.DataFrame:
         grid, line_no, comments = _grid_from_xlsx(p, src)
         kind, decimal_comma = "xlsx", False
     else:
-        grid, line_no, comments, delim = _grid_from_text(p)
+        grid, line_no, comments, delim = _grid_from_text(p, src)
         kind, decimal_comma = "csv", delim != ","
     if not any(any(not _is_blank(c) for c in row) for row in grid):
         raise InputError(f"{src}: file is empty")
