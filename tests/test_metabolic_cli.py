@@ -143,3 +143,10 @@ def test_no_body_mass_anywhere_exit_2(tmp_path, capsys):
     path.write_text("time_s,vo2_ml_per_min,vco2_ml_per_min\n" + rows + "\n")
     code, _, err = run([path, "--json"], capsys)
     assert code == 2 and "give --mass" in err and str(path) in err
+
+
+def test_short_rest_file_is_named_in_the_error(quiet_file, tmp_path, capsys):
+    rest = write_breath_csv(simulate_breaths([(0.0, 90.0, 91.0)], MASS, seed=2), tmp_path / "r.csv")
+    code, out, err = run([quiet_file, "--start", 300, "--rest", rest, "--json"], capsys)
+    assert code == 2 and out == ""
+    assert f"{rest} (rest):" in err and "mean method needs" in err

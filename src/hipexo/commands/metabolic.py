@@ -57,10 +57,13 @@ def metabolic(
         raise InputError(f"{file}: no body mass in the file; give --mass KG")
     if not body_mass > 0:
         raise InputError(f"--mass must be positive, got {body_mass}")
-    est = estimate_metabolic_power(
-        breaths, method=method, start_s=start, end_s=end, equation=equation, tau_s=tau,
-        fit_tau=tau_fit,
-    )
+    try:
+        est = estimate_metabolic_power(
+            breaths, method=method, start_s=start, end_s=end, equation=equation, tau_s=tau,
+            fit_tau=tau_fit,
+        )
+    except InputError as exc:  # name the file the problem belongs to
+        raise InputError(f"{file}: {exc}") from None
     simulated = bool(breaths.attrs.get("simulated"))
     result = {
         "file": str(file),
@@ -85,7 +88,10 @@ def metabolic(
         result["initial_w"] = est.steady.y0
     if rest is not None:
         rest_breaths = read_gas_file(rest)
-        rest_est = estimate_metabolic_power(rest_breaths, method="mean", equation=equation)
+        try:
+            rest_est = estimate_metabolic_power(rest_breaths, method="mean", equation=equation)
+        except InputError as exc:
+            raise InputError(f"{rest} (rest): {exc}") from None
         simulated = simulated or bool(rest_breaths.attrs.get("simulated"))
         result.update(
             rest_w=rest_est.gross_w,
