@@ -1,0 +1,194 @@
+"""The hipexo UDP bridge protocol: sensor frames in, velocity commands out.
+
+Every datagram is little-endian and carries a 16-byte header, a payload fixed by its type,
+and a CRC32 (zlib, IEEE 802.3 polynomial) of all the bytes before it:
+
+====== ====== =========== ===============================================================
+offset bytes  type        field
+====== ====== =========== ===============================================================
+0      2      char[2]     magic ``b"HX"``
+2      1      uint8       protocol version (1)
+3      1      uint8       packet type: 1 FRAME, 2 COMMAND, 3 HELLO, 4 BYE
+4      4      uint32      sequence number, +1 per packet of that sender (wraps)
+8      8      uint64      sender's monotonic clock at sending, ns
+16     ...                payload (below)
+end-4  4      uint32      CRC32 of bytes [0, end-4)
+====== ====== =========== ===============================================================
+
+FRAME (device -> host, 88 bytes), one per device sample (1 kHz):
+
+====== ====== ====== ===================================================================
+16     4      uint32 load-cell sample id (+1 per new load-cell sample; a repeat = stale)
+20     4      uint32 sequence number of the last COMMAND the device applied
+24     1      uint8  flags: bit 0 remote stop pressed
+25     3             padding (zero)
+28     8      int64  device clock time of the last remote-stop heartbeat, ns
+36     8x6    double GRF vertical right, left (N); load-cell force right, left (N, NaN =
+                     no reading); hip flexion angle right, left (rad)
+====== ====== ====== ===================================================================
+
+COMMAND (host -> device, 44 bytes), one per control tick:
+
+====== ====== ====== ===================================================================
+16     4      uint32 sequence number of the FRAME this command was computed from
+20     1      uint8  flags: bit 0 STOP (motor stop, velocities ignored)
+21     3             padding (zero)
+24     8x2    double cable velocity right, left, m/s (positive reels cable in)
+====== ====== ====== ===================================================================
+
+HELLO (host -> device, 20 bytes, header only): "send your frames to me". BYE (20 bytes): the
+host leaves; the device stops its motors. The commands are also the host's heartbeat: a device
+that receives no valid COMMAND for 100 ms stops its motors on its own.
+
+A receiver drops (and counts) any datagram that is short, has the wrong magic, version, type
+or length, or fails its CRC: such a packet is never acted on.
+
+Example
+-------
+>>> import math
+>>> pkt = encode_frame(7, 123_000, sample_id=3, cmd_seq=6, remote_stop=False,
+...                    heartbeat_ns=100_000, grf_n=(600.0, 20.0), force_n=(30.0, math.nan),
+...                    angle_rad=(0.4, -0.2))
+>>> len(pkt), decode(pkt).sample_id
+(88, 3)
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from typing import NamedTuple
+
+MAGIC = b"HX"
+VERSION = 1
+FRAME, COMMAND, HELLO, BYE = 1, 2, 3, 4
+FLAG_REMOTE_STOP = 0x01
+FLAG_STOP = 0x01
+
+_HEADER = struct.Struct("<2sBBIQ")
+_FRAME = struct.Struct("<2sBBIQIIB3xq6d")
+_COMMAND = struct.Struct("<2sBBIQIB3x2d")
+_CRC = struct.Struct("<I")
+FRAME_SIZE = _FRAME.size + 4
+COMMAND_SIZE = _COMMAND.size + 4
+HEADER_SIZE = _HEADER.size + 4
+_SIZES = {FRAME: FRAME_SIZE, COMMAND: COMMAND_SIZE, HELLO: HEADER_SIZE, BYE: HEADER_SIZE}
+SEQ_MOD = 1 << 32
+
+
+class ProtocolError(ValueError):
+    """A datagram that must be dropped. `kind`: short, magic, version, type, length, crc."""
+
+    def __init__(self, kind: str, message: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+class Frame(NamedTuple):
+    """A decoded sensor frame. Times in the device's clock, ns."""
+
+    seq: int
+    t_ns: int
+    sample_id: int
+    cmd_seq: int
+    remote_stop: bool
+    heartbeat_ns: int
+    grf_n: tuple[float, float]
+    force_n: tuple[float, float]
+    angle_rad: tuple[float, float]
+
+
+class Command(NamedTuple):
+    """A decoded velocity command."""
+
+    seq: int
+    t_ns: int
+    frame_seq: int
+    stop: bool
+    velocity_m_per_s: tuple[float, float]
+
+
+class Control(NamedTuple):
+    """A decoded HELLO or BYE."""
+
+    type: int
+    seq: int
+    t_ns: int
+
+
+def _seal(body: bytes) -> bytes:
+    return body + _CRC.pack(zlib.crc32(body))
+
+
+def encode_frame(
+    seq: int,
+    t_ns: int,
+    *,
+    sample_id: int,
+    cmd_seq: int,
+    remote_stop: bool,
+    heartbeat_ns: int,
+    grf_n,
+    force_n,
+    angle_rad,
+) -> bytes:
+    """One FRAME datagram (88 bytes)."""
+    body = _FRAME.pack(
+        MAGIC, VERSION, FRAME, seq % SEQ_MOD, t_ns, sample_id % SEQ_MOD, cmd_seq % SEQ_MOD,
+        FLAG_REMOTE_STOP if remote_stop else 0, int(heartbeat_ns),
+        float(grf_n[0]), float(grf_n[1]), float(force_n[0]), float(force_n[1]),
+        float(angle_rad[0]), float(angle_rad[1]),
+    )  # fmt: skip
+    return _seal(body)
+
+
+def encode_command(seq: int, t_ns: int, *, frame_seq: int, velocity_m_per_s, stop: bool) -> bytes:
+    """One COMMAND datagram (44 bytes)."""
+    body = _COMMAND.pack(
+        MAGIC, VERSION, COMMAND, seq % SEQ_MOD, t_ns, frame_seq % SEQ_MOD,
+        FLAG_STOP if stop else 0, float(velocity_m_per_s[0]), float(velocity_m_per_s[1]),
+    )  # fmt: skip
+    return _seal(body)
+
+
+def encode_control(kind: int, seq: int, t_ns: int) -> bytes:
+    """A HELLO or BYE datagram (20 bytes)."""
+    if kind not in (HELLO, BYE):
+        raise ValueError("kind must be HELLO or BYE")
+    return _seal(_HEADER.pack(MAGIC, VERSION, kind, seq % SEQ_MOD, t_ns))
+
+
+def decode(data: bytes) -> Frame | Command | Control:
+    """Check and decode one datagram; raises `ProtocolError` for anything to be dropped."""
+    n = len(data)
+    if n < HEADER_SIZE:
+        raise ProtocolError("short", f"datagram of {n} bytes is shorter than a header")
+    magic, version, kind, _seq, _t = _HEADER.unpack_from(data)
+    if magic != MAGIC:
+        raise ProtocolError("magic", f"bad magic {magic!r}")
+    if version != VERSION:
+        raise ProtocolError("version", f"protocol version {version}, expected {VERSION}")
+    size = _SIZES.get(kind)
+    if size is None:
+        raise ProtocolError("type", f"unknown packet type {kind}")
+    if n != size:
+        raise ProtocolError("length", f"type {kind} packet of {n} bytes, expected {size}")
+    (crc,) = _CRC.unpack_from(data, n - 4)
+    if zlib.crc32(memoryview(data)[: n - 4]) != crc:
+        raise ProtocolError("crc", "checksum mismatch")
+    if kind == FRAME:
+        f = _FRAME.unpack_from(data)
+        return Frame(
+            f[3], f[4], f[5], f[6], bool(f[7] & FLAG_REMOTE_STOP), f[8],
+            (f[9], f[10]), (f[11], f[12]), (f[13], f[14]),
+        )  # fmt: skip
+    if kind == COMMAND:
+        c = _COMMAND.unpack_from(data)
+        return Command(c[3], c[4], c[5], bool(c[6] & FLAG_STOP), (c[7], c[8]))
+    return Control(kind, _seq, _t)
+
+
+def seq_delta(new: int, old: int) -> int:
+    """Signed distance new - old of two wrapping uint32 sequence numbers."""
+    d = (new - old) % SEQ_MOD
+    return d - SEQ_MOD if d >= SEQ_MOD // 2 else d

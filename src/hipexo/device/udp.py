@@ -1,0 +1,293 @@
+"""`UdpDevice`: the bridge to real hardware (or `hipexo emulate`) over the hipexo UDP protocol.
+
+The host side of `hipexo.device.protocol`. Everything is non-blocking: `read()` drains the
+socket and returns at once, `command_velocity()` sends one datagram; neither ever waits.
+
+What the bridge guarantees, whatever the network and the caller do:
+
+* a datagram that is short, malformed, fails its CRC, comes from another address, repeats or
+  precedes the newest accepted frame is dropped and counted, never acted on; gaps in the
+  frame sequence are counted as lost;
+* time: the returned `SensorFrame` is stamped with the host's monotonic clock (the loop's),
+  and the device's heartbeat time is carried over into that clock by its age (device clock
+  minus heartbeat, both device time), so the controller compares like with like;
+* silence: with no new frame the last one is repeated with the same load-cell sample id, so
+  the controller's stale-sensor check (5 ms) faults to zero command; `silent_s` tells how long
+  the device has been quiet (the session ends a run when the device is lost);
+* envelope: every command is made finite and clamped to +-v_max, and forced to zero while the
+  newest frame is older than the stale limit, its force is above the software fuse or not a
+  number, or its remote stop is pressed. The controller does the same checks; the bridge
+  repeats them so that no caller can drive the motor past them.
+
+Example (needs a device listening; see `hipexo emulate`)::
+
+    dev = UdpDevice.from_url("udp://127.0.0.1:9870")
+    dev.connect()
+    frame = dev.read(); dev.command_velocity([0.0, 0.0]); dev.close()
+"""
+
+from __future__ import annotations
+
+import math
+import socket
+import time
+from urllib.parse import urlparse
+
+import numpy as np
+
+from hipexo.config.defaults import LOAD_CELL_STALE_S, MOTOR_V_MAX_M_PER_S, SOFTWARE_FUSE_N
+from hipexo.device import protocol as P
+from hipexo.device.base import Device, SensorFrame
+from hipexo.errors import InputError
+
+#: A frame this far behind the newest one means the device restarted its numbering [choice].
+RESYNC_BEHIND = 1000
+_SENT_SLOTS = 1024  # send times kept to measure the command round trip
+
+
+def is_loopback(host: str) -> bool:
+    """True for 127.0.0.0/8, ::1 and names resolving only to them (e.g. localhost)."""
+    try:
+        infos = socket.getaddrinfo(host, None)
+    except socket.gaierror:
+        return False
+    addrs = {info[4][0] for info in infos}
+    return bool(addrs) and all(a.startswith("127.") or a == "::1" for a in addrs)
+
+
+def parse_url(url: str) -> tuple[str, int]:
+    """(host, port) of ``udp://HOST:PORT``; `InputError` when malformed."""
+    u = urlparse(url)
+    if u.scheme != "udp" or not u.hostname or u.port is None:
+        raise InputError(f"device {url!r}: expected udp://HOST:PORT (e.g. udp://127.0.0.1:9870)")
+    return u.hostname, u.port
+
+
+class UdpDevice(Device):
+    """A device reached over UDP.
+
+    Parameters
+    ----------
+    host, port : the device's address.
+    bind_host : local address to bind; default 127.0.0.1, and a non-loopback device needs an
+        explicit one (the bridge never listens beyond loopback unless told to).
+    bind_port : local port (0 = any free one).
+    v_max_m_per_s, fuse_n, stale_s : the safety envelope of the commands.
+    """
+
+    def __init__(
+        self,
+        host: str,
+        port: int,
+        *,
+        bind_host: str | None = None,
+        bind_port: int = 0,
+        v_max_m_per_s: float = MOTOR_V_MAX_M_PER_S,
+        fuse_n: float = SOFTWARE_FUSE_N,
+        stale_s: float = LOAD_CELL_STALE_S,
+    ) -> None:
+        if bind_host is None:
+            if not is_loopback(host):
+                raise InputError(
+                    f"device {host}:{port} is not on loopback: pass the local interface "
+                    "address to bind (--bind ADDR)"
+                )
+            bind_host = "127.0.0.1"
+        self.remote = (socket.gethostbyname(host), int(port))
+        self.url = f"udp://{host}:{port}"
+        self.v_max = float(v_max_m_per_s)
+        self.fuse_n = float(fuse_n)
+        self.stale_ns = int(stale_s * 1e9)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setblocking(False)
+        try:
+            self.sock.bind((bind_host, bind_port))
+        except OSError as exc:
+            self.sock.close()
+            raise InputError(f"cannot bind {bind_host}:{bind_port} ({exc})") from None
+        self.local = self.sock.getsockname()
+        self._seq = 0
+        self._last_seq: int | None = None
+        self._last_frame: P.Frame | None = None
+        self._last_frame_ns: int | None = None
+        self._grf = np.zeros(2)
+        self._force = np.full(2, np.nan)
+        self._angle = np.zeros(2)
+        self._sample_id = 0
+        self._remote_stop = False
+        self._heartbeat_s = -math.inf
+        self._sent_ns = np.zeros(_SENT_SLOTS, dtype=np.int64)
+        self._closed = False
+        self.counts = dict.fromkeys(
+            (
+                "received", "frames", "lost", "out_of_order", "corrupt", "foreign",
+                "unexpected", "resyncs", "commands", "clamped", "envelope_zeroed",
+                "send_errors",
+            ),
+            0,
+        )  # fmt: skip
+        self.rtt_max_ms = 0.0
+        self._rtt_sum_ms = 0.0
+        self._rtt_n = 0
+
+    @classmethod
+    def from_url(cls, url: str, **kwargs) -> UdpDevice:
+        host, port = parse_url(url)
+        return cls(host, port, **kwargs)
+
+    # -- connection ---------------------------------------------------------------------
+    def _send(self, data: bytes) -> None:
+        try:
+            self.sock.sendto(data, self.remote)
+        except OSError:  # device gone (ICMP refused), buffer full: count, never raise
+            self.counts["send_errors"] += 1
+
+    def _next_seq(self) -> int:
+        self._seq = (self._seq + 1) % P.SEQ_MOD
+        return self._seq
+
+    def connect(self, timeout_s: float = 2.0) -> None:
+        """Say HELLO until the first valid frame arrives; `InputError` after `timeout_s`."""
+        t_end = time.monotonic() + timeout_s
+        while time.monotonic() < t_end:
+            self._send(P.encode_control(P.HELLO, self._next_seq(), time.monotonic_ns()))
+            t_retry = time.monotonic() + 0.05
+            while time.monotonic() < t_retry:
+                self.read()
+                if self._last_frame is not None:
+                    return
+                time.sleep(0.002)
+        raise InputError(
+            f"no frames from {self.url} within {timeout_s:g} s "
+            "(is the device, or `hipexo emulate`, running on that port?)"
+        )
+
+    # -- Device -------------------------------------------------------------------------
+    def read(self) -> SensorFrame:
+        """Drain the socket, keep the newest valid frame, return it stamped with host time."""
+        now = time.monotonic_ns()
+        c = self.counts
+        newest = None
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(2048)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:  # e.g. ECONNREFUSED reported for an earlier send
+                c["send_errors"] += 1
+                continue
+            c["received"] += 1
+            if addr[:2] != self.remote:
+                c["foreign"] += 1
+                continue
+            try:
+                pkt = P.decode(data)
+            except P.ProtocolError:
+                c["corrupt"] += 1
+                continue
+            if not isinstance(pkt, P.Frame):
+                c["unexpected"] += 1
+                continue
+            if self._last_seq is not None:
+                d = P.seq_delta(pkt.seq, self._last_seq)
+                if d <= 0 and d > -RESYNC_BEHIND:
+                    c["out_of_order"] += 1
+                    continue
+                if d <= 0:
+                    c["resyncs"] += 1
+                else:
+                    c["lost"] += d - 1
+            self._last_seq = pkt.seq
+            newest = pkt
+            c["frames"] += 1
+        if newest is not None:
+            self._accept(newest, now)
+        return SensorFrame(
+            t_s=now * 1e-9,
+            grf_vertical_n=self._grf,
+            cable_force_n=self._force,
+            hip_angle_rad=self._angle,
+            sample_id=self._sample_id,
+            remote_stop=self._remote_stop,
+            heartbeat_t_s=self._heartbeat_s,
+        )
+
+    def _accept(self, f: P.Frame, now_ns: int) -> None:
+        self._last_frame = f
+        self._last_frame_ns = now_ns
+        self._grf[:] = f.grf_n
+        self._force[:] = f.force_n
+        self._angle[:] = f.angle_rad
+        self._sample_id = f.sample_id
+        self._remote_stop = f.remote_stop
+        # heartbeat age in the device clock, carried into the host clock
+        self._heartbeat_s = (now_ns - (f.t_ns - f.heartbeat_ns)) * 1e-9
+        if f.cmd_seq and 0 <= P.seq_delta(self._seq, f.cmd_seq) < _SENT_SLOTS:
+            rtt = (now_ns - self._sent_ns[f.cmd_seq % _SENT_SLOTS]) / 1e6
+            self.rtt_max_ms = max(self.rtt_max_ms, rtt)
+            self._rtt_sum_ms += rtt
+            self._rtt_n += 1
+
+    def envelope(self, velocity_m_per_s) -> np.ndarray:
+        """The command that may leave: finite, within +-v_max, zero when unsafe."""
+        v = np.array(velocity_m_per_s, dtype=np.float64).reshape(2)
+        if not np.all(np.isfinite(v)) or np.any(np.abs(v) > self.v_max):
+            self.counts["clamped"] += 1
+            v = np.clip(np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0), -self.v_max, self.v_max)
+        f, t = self._last_frame, self._last_frame_ns
+        unsafe = (
+            f is None
+            or time.monotonic_ns() - t > self.stale_ns
+            or f.remote_stop
+            or not all(x <= self.fuse_n for x in f.force_n)  # NaN compares False
+        )
+        if unsafe and np.any(v != 0.0):
+            self.counts["envelope_zeroed"] += 1
+            v[:] = 0.0
+        return v
+
+    def command_velocity(self, velocity_m_per_s: np.ndarray) -> None:
+        if self._closed:
+            return
+        v = self.envelope(velocity_m_per_s)
+        seq = self._next_seq()
+        now = time.monotonic_ns()
+        self._sent_ns[seq % _SENT_SLOTS] = now
+        frame_seq = self._last_seq or 0
+        self._send(P.encode_command(seq, now, frame_seq=frame_seq, velocity_m_per_s=v, stop=False))
+        self.counts["commands"] += 1
+
+    def stop(self) -> None:
+        """Send STOP (three times: one lost datagram must not leave the motor running)."""
+        if self._closed:
+            return
+        for _ in range(3):
+            now = time.monotonic_ns()
+            pkt = P.encode_command(
+                self._next_seq(), now, frame_seq=self._last_seq or 0,
+                velocity_m_per_s=(0.0, 0.0), stop=True,
+            )  # fmt: skip
+            self._send(pkt)
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self.stop()
+        self._send(P.encode_control(P.BYE, self._next_seq(), time.monotonic_ns()))
+        self._closed = True
+        self.sock.close()
+
+    # -- diagnostics --------------------------------------------------------------------
+    @property
+    def silent_s(self) -> float:
+        """Time since the last accepted frame, s (inf before the first)."""
+        if self._last_frame_ns is None:
+            return math.inf
+        return (time.monotonic_ns() - self._last_frame_ns) * 1e-9
+
+    def stats(self) -> dict:
+        """Packet counters and the command round trip (host send -> device applied -> frame)."""
+        out = dict(self.counts)
+        out["rtt_mean_ms"] = self._rtt_sum_ms / self._rtt_n if self._rtt_n else None
+        out["rtt_max_ms"] = self.rtt_max_ms if self._rtt_n else None
+        return out
