@@ -45,8 +45,10 @@ def _root(
 #: (command name, module under hipexo.commands, function). Each module keeps heavy imports
 #: inside its function so that `hipexo --help` stays fast.
 COMMANDS: list[tuple[str, str, str]] = [
+    ("simulate", "simulate", "simulate"),
     ("metabolic", "metabolic", "metabolic"),
     ("tune", "tune", "tune"),
+    ("biomech", "biomech", "biomech"),
 ]
 
 

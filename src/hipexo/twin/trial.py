@@ -99,6 +99,8 @@ class TrialResult:
     faults: list[dict]
     config: dict
     diagnostics: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    #: per leg, (n_strides,) True for the strides the metrics use (assistance fully on)
+    stride_mask: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     simulated: bool = True
 
     def write_log(self, path: Path) -> Path:
@@ -201,7 +203,8 @@ def run_trial(
              act_s, delay, rec)
     rec, diag = rec[: S.N_OUT], rec[S.N_OUT :]
     signals = _signals(t, streams, theta, rec, diag)
-    metrics = trial_metrics(signals, diag, walking.heel_strikes_s, cc.body_mass_kg)
+    masks = analysed_strides(signals, diag[D_LEVEL], walking.heel_strikes_s)
+    metrics = trial_metrics(signals, masks, walking.heel_strikes_s, cc.body_mass_kg)
     events = _fault_events(t, rec)
     metrics["fuse_trips"] = sum(e["code"] in safety.FUSE_CODES for e in events)
     faults = [_injected(streams, t, rec, diag, cc)] if inject else events
@@ -213,22 +216,37 @@ def run_trial(
     diagnostics = {"true_force_n": diag[D_TRUE_FORCE].T, "assist_level": diag[D_LEVEL].T,
                    "detected_heel_strike_s": diag[D_HS_T].T,
                    "stride_period_est_s": diag[D_T_EST].T, "motor_velocity_m_per_s": diag[D_MOTOR_V].T}
-    return TrialResult(signals, dict(walking.heel_strikes_s), metrics, faults, config, diagnostics)
+    return TrialResult(signals, dict(walking.heel_strikes_s), metrics, faults, config, diagnostics,
+                       masks)
 
 
-def trial_metrics(signals: dict, diag: np.ndarray, heel_strikes_s: dict, mass_kg: float) -> dict:
-    """Tracking metrics per leg and their two-leg means (NaN where no stride qualifies)."""
+def analysed_strides(signals: dict, level: np.ndarray, heel_strikes_s: dict) -> dict:
+    """Per leg, True for each stride (of `time_normalise`'s) with assistance fully on all through.
+
+    `level` (2, n) is the controller's assistance level; strides during the fade-in, before
+    assistance or after a fault are left out.
+    """
+    t = signals["t_s"]
+    masks = {}
+    for i, leg in enumerate("rl"):
+        ok = (signals[f"assist_on_{leg}"] == 1) & (signals[f"fault_{leg}"] == 0) & (level[i] >= 1.0)
+        masks[leg] = complete_strides(t, ok, heel_strikes_s[leg])
+    return masks
+
+
+def trial_metrics(signals: dict, masks: dict, heel_strikes_s: dict, mass_kg: float) -> dict:
+    """Tracking metrics per leg over the strides in `masks`, and their two-leg means.
+
+    Values are NaN (strides 0) for a leg without any qualifying stride.
+    """
     t = signals["t_s"]
     per_leg = {}
-    for i, leg in enumerate("rl"):
-        ok = (signals[f"assist_on_{leg}"] == 1) & (signals[f"fault_{leg}"] == 0)
-        ok &= diag[D_LEVEL, i] >= 1.0
+    for leg in "rl":
         hs = heel_strikes_s[leg]
         try:
-            strides_ok = complete_strides(t, ok, hs)
             per_leg[leg] = tracking_metrics(t, signals[f"actual_torque_nm_{leg}"],
                                             signals[f"desired_torque_nm_{leg}"], hs, mass_kg,
-                                            strides_ok)
+                                            masks[leg])
         except InputError:
             per_leg[leg] = {key: float("nan") for key in MEAN_KEYS} | {"strides": 0}
     metrics = {key: float(np.mean([per_leg[leg][key] for leg in "rl"])) for key in MEAN_KEYS}

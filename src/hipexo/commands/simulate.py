@@ -1,0 +1,190 @@
+"""`hipexo simulate`: run the controller on the digital twin for one condition (SIMULATED).
+
+Flags override a `--config FILE` (TOML or JSON with optional tables `controller`,
+`controller.profile`, `twin` and keys `duration_s`, `seed`), which overrides the paper's
+defaults. Writes `trial.h5` (every 1 kHz signal, both legs) and `torque.png` (desired vs actual
+torque over the stride, mean +- SD) under `--out`.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.errors import InputError
+
+FLAG_HELP = "[default: the paper's optimised device / condition]"
+
+
+def _one_line(exc: Exception, where: str) -> InputError:
+    """A pydantic ValidationError (or ValueError) as a one-line InputError."""
+    errors = getattr(exc, "errors", None)
+    if callable(errors):
+        parts = []
+        for e in errors():
+            loc = ".".join(str(x) for x in e.get("loc", ()) if x != "__root__")
+            msg = e.get("msg", "invalid").removeprefix("Value error, ")
+            parts.append(f"{loc}: {msg}" if loc else msg)
+        return InputError(f"{where}: {'; '.join(parts)}")
+    return InputError(f"{where}: {exc}")
+
+
+def read_config_file(path: Path) -> dict:
+    """Parse a TOML/JSON config into a dict; InputError (one line) when unreadable."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such config file")
+    text = path.read_bytes()
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'TOML'} ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: the config must be a table/object")
+    unknown = set(data) - {"controller", "twin", "duration_s", "seed"}
+    if unknown:
+        raise InputError(f"{path}: unknown key(s) {', '.join(sorted(unknown))} "
+                         "(expected controller, twin, duration_s, seed)")
+    return data
+
+
+def build_configs(file_cfg: dict, flags: dict, where: str):
+    """(ControllerConfig, TwinConfig) from a config dict with flag overrides (None = unset)."""
+    from pydantic import ValidationError
+
+    from hipexo.control.config import ControllerConfig
+    from hipexo.twin.config import TwinConfig
+
+    ctrl = dict(file_cfg.get("controller") or {})
+    prof = dict(ctrl.pop("profile", None) or {})
+    twin = dict(file_cfg.get("twin") or {})
+    for key, field in (("onset", "onset_pct"), ("peak", "peak_pct"), ("end_timing", "end_pct"),
+                       ("magnitude", "magnitude_nm_per_kg")):
+        if flags.get(key) is not None:
+            prof[field] = flags[key]
+    for key, field in (("mass", "body_mass_kg"), ("kp", "kp"), ("ki", "ki"), ("kd", "kd")):
+        if flags.get(key) is not None:
+            ctrl[field] = flags[key]
+    if flags.get("stiffness") is not None:
+        twin["spring_stiffness_n_per_m"] = flags["stiffness"]
+    try:
+        cc = ControllerConfig(**ctrl, profile=prof)
+    except (ValidationError, ValueError, TypeError) as exc:
+        raise _one_line(exc, f"{where} controller") from None
+    try:
+        tc = TwinConfig(**twin)
+    except (ValidationError, ValueError, TypeError) as exc:
+        raise _one_line(exc, f"{where} twin") from None
+    return cc, tc
+
+
+def plot_torque(result, path: Path, title: str = "") -> Path:
+    """PNG of desired vs actual torque over the stride, mean +- SD, one panel per leg."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hipexo.analysis.strides import time_normalise
+
+    sig = result.signals
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    pct = np.linspace(0, 100, 101)
+    for ax, leg, name in zip(axes, "rl", ("right", "left"), strict=True):
+        hs = result.heel_strikes_s[leg]
+        ok = result.stride_mask[leg]
+        for key, color, label in (("desired_torque_nm", "0.3", "desired"),
+                                  ("actual_torque_nm", "tab:red", "actual (load cell)")):
+            strides = time_normalise(sig["t_s"], sig[f"{key}_{leg}"], hs)[ok]
+            if len(strides) == 0:
+                continue
+            m, sd = strides.mean(axis=0), strides.std(axis=0)
+            ax.fill_between(pct, m - sd, m + sd, color=color, alpha=0.25, lw=0)
+            ax.plot(pct, m, color=color, lw=2 if label == "desired" else 1.5,
+                    ls="--" if label == "desired" else "-", label=f"{label}, mean +- SD")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"{name} leg ({int(ok.sum())} strides)")
+        ax.set_xlabel("stride (% from heel strike)")
+        ax.set_xlim(0, 100)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("hip extension torque (Nm)")
+    axes[0].legend(loc="upper right", fontsize=8)
+    fig.suptitle(f"SIMULATED (hipexo digital twin): {title}", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def simulate(
+    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride {FLAG_HELP}."),
+    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg {FLAG_HELP}."),
+    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride {FLAG_HELP}."),
+    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride {FLAG_HELP}."),
+    mass: float = typer.Option(None, "--mass", help="Body mass, kg [default: 65.3]."),
+    stiffness: float = typer.Option(None, "--stiffness", help="Series spring, N/m [default: 4438]."),
+    kp: float = typer.Option(None, "--kp", help="Proportional gain, device units [default: 95]."),
+    ki: float = typer.Option(None, "--ki", help="Integral gain, device units [default: 0]."),
+    kd: float = typer.Option(None, "--kd", help="Derivative gain, device units [default: 0]."),
+    duration: float = typer.Option(None, "--duration", help="Simulated walking, s [default: 60]."),
+    seed: int = typer.Option(None, "--seed", help="Random seed [default: 0]."),
+    config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
+    inject: str = typer.Option(
+        None, "--inject", help="Inject a fault mid-trial: force-spike, sensor-nan, sensor-stale, "
+        "remote-stop, heartbeat-loss, no-heel-strike."
+    ),
+    inject_at: float = typer.Option(None, "--inject-at", help="Fault time, s [default: mid-trial]."),
+    out: Path = OUT_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Run the controller on the digital twin for one condition: tracking metrics, log, plot."""
+    from hipexo.twin.faults import check_kind
+    from hipexo.twin.trial import run_trial
+
+    file_cfg = read_config_file(config) if config is not None else {}
+    where = str(config) if config is not None else "flags"
+    flags = dict(onset=onset, peak=peak, end_timing=end_timing, magnitude=magnitude, mass=mass,
+                 kp=kp, ki=ki, kd=kd, stiffness=stiffness)
+    cc, tc = build_configs(file_cfg, flags, where)
+    duration_s = duration if duration is not None else file_cfg.get("duration_s", 60.0)
+    seed_n = seed if seed is not None else file_cfg.get("seed", 0)
+    if not isinstance(duration_s, int | float) or not 1.0 <= float(duration_s) <= 3600.0:
+        raise InputError(f"--duration must be 1-3600 s, got {duration_s}")
+    if not isinstance(seed_n, int) or seed_n < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed_n}")
+    check_kind(inject)
+    if inject_at is not None and inject is None:
+        raise InputError("--inject-at needs --inject FAULT")
+    if inject_at is not None and not 0.0 <= inject_at < float(duration_s):
+        raise InputError(f"--inject-at must lie within the trial (0-{duration_s} s), got {inject_at}")
+
+    result = run_trial(cc, tc, float(duration_s), seed_n, inject, inject_at)
+    folder = out_dir("simulate", out)
+    log = result.write_log(folder / "trial.h5")
+    p = cc.profile
+    title = (f"onset {p.onset_pct:g} %, peak {p.peak_pct:g} %, end {p.end_pct:g} %, "
+             f"{p.magnitude_nm_per_kg:g} Nm/kg, {tc.spring_stiffness_n_per_m:g} N/m, "
+             f"Kp {cc.kp:g} Ki {cc.ki:g} Kd {cc.kd:g}")
+    png = plot_torque(result, folder / "torque.png", title)
+    summary = {k: v for k, v in result.metrics.items() if k != "legs"}
+    summary["legs"] = result.metrics["legs"]
+    if inject is not None:
+        summary["faults"] = result.faults
+    summary.update(simulated=True, label=SIMULATED_LABEL, log=log, plot=png)
+    (folder / "metrics.json").write_text(json.dumps(_plain(summary), indent=1) + "\n")
+    emit(summary, as_json, f"hipexo simulate ({SIMULATED_LABEL})")
+
+
+def _plain(obj):
+    from hipexo.commands.common import jsonable
+
+    return jsonable(obj)
