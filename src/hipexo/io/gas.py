@@ -1,26 +1,19 @@
-"""Readers of breath-by-breath gas-exchange files.
+"""Readers of breath-by-breath gas-exchange files (.csv/.txt and .xlsx). Layouts:
 
-Two layouts are read, from .csv/.txt and .xlsx files alike:
+* **generic**: a header naming the units (`time_s` | `time_min`, `vo2_ml_per_min` |
+  `vo2_l_per_min` | `vo2_ml_per_s`, same for `vco2_*`), one row per breath; `#` comments, one
+  containing "simulated" (or a truthy `simulated` column) marks simulated data, and
+  `# body_mass_kg: 65.3` gives the mass.
+* **Cosmed Omnia / K5 export** (sheet "Data", or that grid as CSV with `,` `;` or tab, decimal
+  commas with `;`): label/value metadata cells (`Weight (Kg):` ...) in columns A-H beside (or
+  rows above) a table whose header holds `t`, `VO2`, `VCO2` ..., then a units row (`mL/min`), a
+  blank row, the breaths. Time h:mm:ss or mm:ss (text, Excel time cells or day fractions);
+  ties are accepted since the export rounds to whole seconds.
 
-* **generic**: a header row whose names carry the units, then one row per breath:
-  `time_s` (or `time_min`), `vo2_ml_per_min` | `vo2_l_per_min` | `vo2_ml_per_s`, and the same
-  for `vco2_*`. Other columns are ignored. Lines starting with `#` are comments; a comment
-  containing "simulated" (or a truthy `simulated` column) marks the data as simulated, and
-  `# body_mass_kg: 65.3` gives the body mass.
-* **Cosmed Omnia / K5 export** (sheet "Data" of the xlsx, or the same grid written as CSV
-  with `,` `;` or tab separators and, with `;`, decimal commas): participant and test
-  metadata as label/value cells (`ID code:`, `Weight (Kg):` ...), and a table whose header
-  row holds `t`, `VO2`, `VCO2` (plus `Rf`, `VT`, `VE`, `HR`, `Phase`, `Marker` ...), followed by
-  a units row (`mL/min` under VO2 and VCO2) and blank rows before the breaths. In the files
-  Omnia writes, the metadata sits in columns A-H beside the table, which starts at column J;
-  files with the metadata in rows above the table are read the same way. Time is h:mm:ss or
-  mm:ss (text, Excel time cells, or Excel day fractions); equal consecutive times are
-  accepted because the export rounds to whole seconds.
-
-`read_gas_file(path)` returns a DataFrame with `time_s`, `vo2_ml_per_s`, `vco2_ml_per_s`
-and `df.attrs` = {"source", "format", "dropped_rows", "simulated", "body_mass_kg", "meta"}.
-Rows with a missing time, VO2 or VCO2 are dropped and counted in `dropped_rows`; anything
-else malformed raises `InputError` with one line naming the file and the problem.
+`read_gas_file(path)` -> DataFrame `time_s`, `vo2_ml_per_s`, `vco2_ml_per_s`, `attrs` {"source",
+"format", "dropped_rows", "simulated", "body_mass_kg", "meta"}. Rows missing time, VO2 or VCO2
+are dropped and counted; other problems raise a one-line `InputError` naming the file.
+Details: docs/metabolics.md.
 """
 
 from __future__ import annotations
