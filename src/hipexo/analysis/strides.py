@@ -2,13 +2,21 @@
 
 A stride runs from one ipsilateral heel strike to the next. Strides are resampled to a fixed
 number of points (101 by default: 0, 1, ..., 100 % of the stride) by linear interpolation.
+
+Outlier strides (`outlier_strides`): at each stride % the band median +- 1.5 IQR is computed
+across strides; a stride is an outlier when its curve lies outside the band at more than
+`max_outside_fraction` of its samples (default 0.30). The band rule is the paper's (§2.4,
+after its ref. [41]); the fraction is a hipexo choice: under smooth Gaussian stride-to-stride
+variability about 3-4 % of normal strides exceed 30 % (the band is +-2.0 SD, and a stride that
+is off is off over long stretches), while a stride corrupted over its stance phase (a stumble,
+a foot on the wrong belt) is outside for 60 % or more of it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from hipexo.config.defaults import STRIDE_POINTS
+from hipexo.config.defaults import OUTLIER_IQR_FACTOR, OUTLIER_MAX_OUTSIDE_FRACTION, STRIDE_POINTS
 from hipexo.errors import InputError
 
 
@@ -63,3 +71,60 @@ def time_normalise(
         return np.interp(targets.ravel(), t, x).reshape(targets.shape)
     cols = [np.interp(targets.ravel(), t, x[:, j]).reshape(targets.shape) for j in range(x.shape[1])]
     return np.stack(cols, axis=-1)
+
+
+def outside_band_fraction(curves: np.ndarray, iqr_factor: float = OUTLIER_IQR_FACTOR) -> np.ndarray:
+    """Per stride, the fraction of samples outside median +- `iqr_factor` IQR (across strides).
+
+    curves : (n_strides, n_points) or (n_strides, n_points, k); with k channels the fraction is
+    per channel, shape (n_strides, k). A band of zero width (all strides equal there, e.g. zero
+    force in swing) contains the samples equal to it, up to rounding (1e-9 of the curves' range).
+    """
+    x = np.asarray(curves, dtype=float)
+    if x.ndim not in (2, 3):
+        raise InputError(f"stride curves must be (strides, points[, channels]), got shape {x.shape}")
+    if not np.isfinite(x).all():
+        raise InputError("stride curves hold NaN or infinite values")
+    q1, med, q3 = np.percentile(x, [25.0, 50.0, 75.0], axis=0)
+    span = np.ptp(x, axis=(0, 1)) if x.size else 0.0
+    half_width = iqr_factor * (q3 - q1) + 1e-9 * span
+    outside = np.abs(x - med) > half_width
+    return outside.mean(axis=1)
+
+
+def outlier_strides(
+    curves: np.ndarray | list[np.ndarray],
+    *,
+    iqr_factor: float = OUTLIER_IQR_FACTOR,
+    max_outside_fraction: float = OUTLIER_MAX_OUTSIDE_FRACTION,
+    min_strides: int = 4,
+) -> np.ndarray:
+    """Boolean mask, True for outlier strides (see the module docstring).
+
+    curves : one array (n_strides, n_points[, k]) or a list of them (several signals of the same
+    strides, e.g. vertical GRF, limb power and hip moment): a stride is an outlier when it is
+    one in any signal or channel. With fewer than `min_strides` strides the quartiles mean
+    little and no stride is removed.
+
+    Examples
+    --------
+    >>> base = np.sin(np.linspace(0, 2 * np.pi, 101))
+    >>> curves = np.array([base * (1 + 0.01 * k) for k in range(10)] + [base + 1.0])
+    >>> np.flatnonzero(outlier_strides(curves))
+    array([10])
+    """
+    signals = [curves] if isinstance(curves, np.ndarray) else list(curves)
+    if not signals:
+        raise InputError("no stride curves given")
+    n = {np.asarray(s).shape[0] for s in signals}
+    if len(n) != 1:
+        raise InputError(f"stride curve sets have different numbers of strides {sorted(n)}")
+    n_strides = n.pop()
+    mask = np.zeros(n_strides, dtype=bool)
+    if n_strides < min_strides:
+        return mask
+    for s in signals:
+        frac = outside_band_fraction(s, iqr_factor)
+        frac = frac if frac.ndim == 1 else frac.max(axis=1)
+        mask |= frac > max_outside_fraction
+    return mask

@@ -103,6 +103,10 @@ GRF_CUTOFF_HZ = 6.0
 GRF_CONTACT_N = 20.0
 STRIDE_POINTS = 101
 OUTLIER_IQR_FACTOR = 1.5  # [Tukey]
+GRF_FILTER_ORDER = 3  # per pass, forward+backward, no cutoff correction [OpenSim Signal::LowpassIIR]
+OUTLIER_MAX_OUTSIDE_FRACTION = 0.30  # stride removed when outside the band > 30 % of it [choice, docs/biomechanics.md]
+EVENT_MIN_PHASE_S = 0.10  # contact/swing shorter than this is merged away (debounce) [choice]
+BURST_MIN_WORK_FRACTION = 0.02  # ILM lobes below 2 % of a stride's |work| merge into neighbours [choice]
 
 # --- controller and twin [paper §2.1-2.2, choice; "seed" = starting value, calibrated later] ---
 # SI gain = GAIN_SCALE x device gain, for Kp (m/s per N), Ki (m/s per N s), Kd (m/s per N/s).

@@ -1,0 +1,228 @@
+"""One trial's biomechanics from arrays: events, strides, outliers, hip moment, limb power.
+
+`analyse_trial` is the pure pipeline behind ``hipexo biomech`` (and the study runner):
+
+1. heel strikes and toe-offs per leg from the *unfiltered* vertical GRF (20 N; filtering first
+   would move the crossing earlier by tens of ms);
+2. GRF low-passed (6 Hz, zero-lag, OpenSim's filter); the load-cell force too, so that both
+   terms of the biological moment share one bandwidth (inverse-dynamics moments come filtered);
+3. mass: the COM dynamics use the mass the plates carry (mean total vertical GRF / g over whole
+   strides: participant + exoskeleton), work rates and moments are normalised by `mass_kg`
+   (the body mass) when given, else by that same GRF mass;
+4. individual limb power per leg with that leg's strides, its four work bursts per stride;
+5. stride curves (101 points) of vertical GRF, limb power and, when moments are given,
+   biological hip extension moment (and power with hip angles);
+6. outlier strides per leg: outside median +- 1.5 IQR in any of those curves for more than the
+   set fraction of the stride; summaries average the remaining strides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hipexo.analysis.events import contact_events
+from hipexo.analysis.filtering import lowpass
+from hipexo.analysis.limb_power import BURSTS, limb_power, mass_from_grf, work_bursts
+from hipexo.analysis.moments import biological_hip_moment, exo_torque_nm, mean_positive
+from hipexo.analysis.strides import outlier_strides, time_normalise
+from hipexo.config.defaults import (
+    GRF_CONTACT_N,
+    GRF_CUTOFF_HZ,
+    LEVER_ARM_M,
+    OUTLIER_MAX_OUTSIDE_FRACTION,
+    STRIDE_POINTS,
+)
+from hipexo.errors import InputError
+
+LEGS = ("r", "l")
+#: (t_s, {"r": values, "l": values}) -- a per-leg signal on its own time base.
+LegSeries = tuple[np.ndarray, dict[str, np.ndarray]]
+
+
+@dataclass
+class LegResult:
+    heel_strikes_s: np.ndarray
+    toe_offs_s: np.ndarray
+    stride_bounds_s: np.ndarray  # (n_strides, 2)
+    outliers: np.ndarray  # bool (n_strides,)
+    curves: dict[str, np.ndarray]  # name -> (n_strides, n_points)
+    burst_work_j: dict[str, np.ndarray]  # BURSTS + "other" -> (n_strides,)
+    n_bursts: np.ndarray
+
+    @property
+    def kept(self) -> np.ndarray:
+        return ~self.outliers
+
+    @property
+    def stride_time_s(self) -> np.ndarray:
+        return np.diff(self.stride_bounds_s, axis=1)[:, 0]
+
+
+@dataclass
+class TrialResult:
+    legs: dict[str, LegResult]
+    mass_kg: float  # normalisation (body) mass
+    system_mass_kg: float  # mass the force plates carry, used for the COM dynamics
+    sample_rate_hz: float
+    belt_speed_m_per_s: float
+    has_moments: bool
+    notes: list[str] = field(default_factory=list)
+
+    def work_rates_w_per_kg(self, leg: str) -> dict[str, float]:
+        """Mean over kept strides of burst work / stride time / mass, W/kg."""
+        r = self.legs[leg]
+        k = r.kept
+        return {b: float(np.nanmean(r.burst_work_j[b][k] / r.stride_time_s[k])) / self.mass_kg for b in BURSTS}
+
+    def hip_bio_moment_mean_nm_per_kg(self, leg: str) -> float | None:
+        """Mean over kept strides of each stride's mean positive (extension) biological moment."""
+        r = self.legs[leg]
+        if "hip_bio_moment_nm" not in r.curves:
+            return None
+        return float(np.mean(mean_positive(r.curves["hip_bio_moment_nm"][r.kept]))) / self.mass_kg
+
+    def summary(self) -> dict:
+        """The JSON summary of ``hipexo biomech`` (per-leg dicts keyed "r"/"l")."""
+        legs = self.legs
+        times = {leg: float(np.mean(legs[leg].stride_time_s[legs[leg].kept])) for leg in LEGS}
+        hip = {leg: self.hip_bio_moment_mean_nm_per_kg(leg) for leg in LEGS}
+        return {
+            "strides": {leg: int(legs[leg].kept.sum()) for leg in LEGS},
+            "strides_total": {leg: len(legs[leg].outliers) for leg in LEGS},
+            "heel_strikes_s": {leg: legs[leg].heel_strikes_s for leg in LEGS},
+            "outlier_strides": {leg: np.flatnonzero(legs[leg].outliers) for leg in LEGS},
+            "stride_time_s": float(np.mean(list(times.values()))),
+            "stride_time_s_per_leg": times,
+            "hip_bio_moment_mean_nm_per_kg": (float(np.mean([hip[leg] for leg in LEGS]))
+                                              if self.has_moments else None),
+            "hip_bio_moment_mean_nm_per_kg_per_leg": hip if self.has_moments else None,
+            "work_rate_w_per_kg": {leg: self.work_rates_w_per_kg(leg) for leg in LEGS},
+            "mass_kg": self.mass_kg,
+            "system_mass_from_grf_kg": self.system_mass_kg,
+            "sample_rate_hz": self.sample_rate_hz,
+            "belt_speed_m_per_s": self.belt_speed_m_per_s,
+        }
+
+
+def _rate(t: np.ndarray) -> float:
+    return float((len(t) - 1) / (t[-1] - t[0]))
+
+
+def _check_series(name: str, series: LegSeries | None) -> LegSeries | None:
+    if series is None:
+        return None
+    t, values = series
+    t = np.asarray(t, dtype=float)
+    for leg in LEGS:
+        if leg not in values:
+            raise InputError(f"{name}: no values for leg '{leg}'")
+        x = np.asarray(values[leg], dtype=float)
+        if x.shape != t.shape:
+            raise InputError(f"{name} ({leg}) has {x.shape[0]} samples but its time has {t.shape[0]}")
+        if not np.isfinite(x).all():
+            raise InputError(f"{name} ({leg}) holds NaN or infinite values")
+    return t, {leg: np.asarray(values[leg], dtype=float) for leg in LEGS}
+
+
+def analyse_trial(
+    t_s: np.ndarray,
+    grf_right_n: np.ndarray,
+    grf_left_n: np.ndarray,
+    *,
+    mass_kg: float | None = None,
+    belt_speed_m_per_s: float = 0.0,
+    hip_flexion_moment_nm: LegSeries | None = None,
+    exo_force_n: LegSeries | None = None,
+    hip_flexion_angle_rad: LegSeries | None = None,
+    cutoff_hz: float | None = GRF_CUTOFF_HZ,
+    threshold_n: float = GRF_CONTACT_N,
+    lever_arm_m: float = LEVER_ARM_M,
+    max_outside_fraction: float = OUTLIER_MAX_OUTSIDE_FRACTION,
+    n_points: int = STRIDE_POINTS,
+) -> TrialResult:
+    """Analyse one trial (see the module docstring). Forces (n, 3) in the hipexo GRF frame, N.
+
+    hip_flexion_moment_nm : inverse-dynamics hip moments (flexion positive, OpenSim), Nm.
+    exo_force_n : load-cell cable force, N. hip_flexion_angle_rad : hip angles, rad.
+    cutoff_hz : GRF (and load-cell) low-pass; None = use the forces as given.
+    """
+    t = np.asarray(t_s, dtype=float)
+    forces = {"r": np.asarray(grf_right_n, dtype=float), "l": np.asarray(grf_left_n, dtype=float)}
+    for leg, f in forces.items():
+        if f.shape != (len(t), 3):
+            raise InputError(f"{leg} GRF must be (n, 3) with n = {len(t)} samples, got {f.shape}")
+        if not np.isfinite(f).all():
+            raise InputError(f"{leg} GRF holds NaN or infinite values")
+    moments = _check_series("hip moment", hip_flexion_moment_nm)
+    exo = _check_series("exo force", exo_force_n)
+    angles = _check_series("hip angle", hip_flexion_angle_rad)
+    if angles is not None and moments is None:
+        raise InputError("hip angles give hip power only together with hip moments")
+    fs = _rate(t)
+    events = {leg: contact_events(t, forces[leg][:, 1], threshold_n) for leg in LEGS}
+    if cutoff_hz:
+        forces = {leg: lowpass(f, fs, cutoff_hz) for leg, f in forces.items()}
+        if exo is not None:
+            exo = (exo[0], {leg: lowpass(x, _rate(exo[0]), cutoff_hz) for leg, x in exo[1].items()})
+    # Strides must lie inside every signal's time span.
+    starts = [t[0]] + [s[0][0] for s in (moments, exo, angles) if s is not None]
+    ends = [t[-1]] + [s[0][-1] for s in (moments, exo, angles) if s is not None]
+    lo, hi = max(starts), min(ends)
+    hs = {}
+    for leg in LEGS:
+        h = events[leg].heel_strikes_s
+        h = h[(h >= lo) & (h <= hi)]
+        if len(h) < 2:
+            side = "right" if leg == "r" else "left"
+            raise InputError(f"no complete stride for the {side} leg: {len(h)} heel strike(s) "
+                             f"above {threshold_n:g} N within {lo:g}-{hi:g} s")
+        hs[leg] = h
+    system_mass = mass_from_grf(t, forces["r"][:, 1] + forces["l"][:, 1], hs["r"])
+    norm_mass = float(mass_kg) if mass_kg else system_mass
+    if not norm_mass > 0:
+        raise InputError(f"mass must be positive, got {mass_kg}")
+    legs = {}
+    for leg in LEGS:
+        power = limb_power(t, forces["r"], forces["l"], system_mass, hs[leg],
+                           belt_speed_m_per_s=belt_speed_m_per_s)
+        p = power.p_right_w if leg == "r" else power.p_left_w
+        bursts = work_bursts(t, p, hs[leg])
+        # NaN outside the strides; carry the last value on so the last stride's 100 % point is
+        # interpolated from real samples.
+        last = np.flatnonzero(np.isfinite(p))[-1]
+        p_filled = np.where(np.isfinite(p), p, 0.0)
+        p_filled[last + 1 :] = p[last]
+        curves = {
+            "grf_vertical_n": time_normalise(t, forces[leg][:, 1], hs[leg], n_points),
+            "limb_power_w": time_normalise(t, p_filled, hs[leg], n_points),
+        }
+        if moments is not None:
+            m_flex = time_normalise(moments[0], moments[1][leg], hs[leg], n_points)
+            f_exo = (time_normalise(exo[0], exo[1][leg], hs[leg], n_points) if exo is not None
+                     else np.zeros_like(m_flex))
+            curves["hip_total_moment_nm"] = -m_flex
+            curves["exo_torque_nm"] = exo_torque_nm(f_exo, lever_arm_m)
+            curves["hip_bio_moment_nm"] = biological_hip_moment(m_flex, f_exo, lever_arm_m=lever_arm_m)
+            if angles is not None:
+                ta, qa = angles[0], angles[1][leg]
+                omega_ext = -np.gradient(qa, ta, edge_order=2)
+                bio_ext_t = np.interp(ta, moments[0], -moments[1][leg])
+                if exo is not None:
+                    bio_ext_t -= exo_torque_nm(np.interp(ta, exo[0], exo[1][leg]), lever_arm_m)
+                curves["hip_bio_power_w"] = time_normalise(ta, bio_ext_t * omega_ext, hs[leg], n_points)
+        test = [curves["grf_vertical_n"], curves["limb_power_w"]]
+        if "hip_bio_moment_nm" in curves:
+            test.append(curves["hip_bio_moment_nm"])
+        outliers = outlier_strides(test, max_outside_fraction=max_outside_fraction)
+        legs[leg] = LegResult(
+            heel_strikes_s=hs[leg], toe_offs_s=events[leg].toe_offs_s, stride_bounds_s=bursts.stride_bounds_s,
+            outliers=outliers, curves=curves, burst_work_j=bursts.work_j, n_bursts=bursts.n_bursts,
+        )
+    notes = []
+    if not np.any([np.abs(forces[leg][:, 0]).max() > 0 for leg in LEGS]):
+        notes.append("vertical GRF only: limb power is its vertical component")
+    return TrialResult(legs=legs, mass_kg=norm_mass, system_mass_kg=system_mass, sample_rate_hz=fs,
+                       belt_speed_m_per_s=float(belt_speed_m_per_s), has_moments=moments is not None,
+                       notes=notes)

@@ -1,0 +1,259 @@
+"""Ground reaction forces per leg from an OpenSim .mot/.sto, a C3D file or a hipexo log.
+
+hipexo's GRF frame is OpenSim's ground frame: column 0 fore-aft (x, walking direction),
+column 1 vertical (y, up), column 2 medio-lateral (z). Forces are those the ground exerts on
+the foot (vertical positive while standing), N.
+
+Which columns belong to which leg:
+
+- .mot/.sto: an ExternalLoads XML (force identifiers applied to ``calcn_r`` / ``calcn_l``) or
+  ``right`` / ``left`` prefixes with OpenSim's meaning (``ground_force_v`` -> columns
+  ``ground_force_vx``, ``ground_force_vy``, ``ground_force_vz``);
+- C3D: ``right`` / ``left`` = 1-based force-platform numbers (forces from ezc3d in the lab
+  frame, rotated into the hipexo frame), or analog-channel prefixes
+  (``prefix`` + ``x``/``y``/``z``); ``up_axis`` / ``forward_axis`` name the lab's vertical and
+  walking directions (default z and x). A C3D stores the force on the plate; when a leg's mean
+  vertical force is negative the sign is flipped so the result is the reaction on the foot;
+- hipexo log (.h5/.hdf5): the signals ``grf_vertical_n_r`` / ``_l`` and, when present, a
+  fore-aft signal (`FORE_AFT_SIGNALS`). Lateral is zero; `components` says what was measured.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hipexo.errors import InputError
+
+LEGS = ("r", "l")
+#: Fore-aft GRF signal names a hipexo log may carry (first found is used), + "_r"/"_l".
+FORE_AFT_SIGNALS = ("grf_fore_aft_n", "grf_foreaft_n", "grf_anterior_n")
+#: Exoskeleton cable force (load cell) signal names, + "_r"/"_l".
+EXO_FORCE_SIGNAL = "measured_force_n"
+_LOG_SUFFIXES = (".h5", ".hdf5", ".hipexo")
+_TABLE_SUFFIXES = (".mot", ".sto")
+
+
+@dataclass
+class GrfTrial:
+    """GRF of one trial: `force_n[leg]` is (n, 3) in the hipexo frame, on the common `t_s`."""
+
+    t_s: np.ndarray
+    force_n: dict[str, np.ndarray]
+    source: str
+    components: str = "3d"
+    simulated: bool = False
+    path: Path | None = None
+    signals: dict[str, np.ndarray] = field(default_factory=dict)  # other log signals
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return float((len(self.t_s) - 1) / (self.t_s[-1] - self.t_s[0]))
+
+
+def check_time(t_s: np.ndarray, where: object) -> np.ndarray:
+    """Validate a time column: finite, at least 10 samples, strictly increasing, no big gap."""
+    t = np.asarray(t_s, dtype=float)
+    if t.ndim != 1 or len(t) < 10:
+        raise InputError(f"{where}: need at least 10 samples, found {t.size}")
+    if not np.isfinite(t).all():
+        raise InputError(f"{where}: time column holds NaN or infinite values")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise InputError(f"{where}: time is not strictly increasing at row {i + 2} (t = {t[i + 1]:g} s)")
+    median = float(np.median(dt))
+    if dt.max() > 10 * median:
+        i = int(np.argmax(dt))
+        raise InputError(f"{where}: {dt[i]:.4g} s gap in time at t = {t[i]:g} s (data lost)")
+    return t
+
+
+def _check_finite(force: np.ndarray, leg: str, where: object) -> None:
+    bad = ~np.isfinite(force)
+    if bad.any():
+        side = "right" if leg == "r" else "left"
+        raise InputError(f"{where}: {int(bad.any(axis=1).sum())} samples of the {side}-leg GRF are NaN or infinite")
+
+
+def _from_table(path: Path, external_loads, right, left) -> GrfTrial:
+    from hipexo.io.external_loads import read_external_loads
+    from hipexo.io.opensim_files import read_table
+
+    table = read_table(path)
+    if external_loads is not None:
+        prefixes = read_external_loads(external_loads).leg_force_identifiers()
+    elif right and left:
+        prefixes = {"r": [right], "l": [left]}
+    else:
+        raise InputError(f"{path}: say which columns are which leg (--external-loads or --right and --left)")
+    if set(prefixes["r"]) & set(prefixes["l"]):
+        raise InputError(f"{path}: the same force columns are assigned to both legs")
+    t = check_time(table.time_s, path)
+    forces = {}
+    for leg in LEGS:
+        total = np.zeros((len(t), 3))
+        for prefix in prefixes[leg]:
+            total += np.column_stack([table.column(prefix + axis) for axis in "xyz"])
+        _check_finite(total, leg, path)
+        forces[leg] = total
+    return GrfTrial(t_s=t, force_n=forces, source="opensim", path=path)
+
+
+def _axis(spec: str) -> np.ndarray:
+    spec = spec.strip().lower()
+    sign = -1.0 if spec.startswith("-") else 1.0
+    name = spec.lstrip("+-")
+    if name not in ("x", "y", "z"):
+        raise InputError(f"axis must be one of x, y, z, -x, -y, -z, not '{spec}'")
+    e = np.zeros(3)
+    e["xyz".index(name)] = sign
+    return e
+
+
+def lab_to_hipexo(lab: np.ndarray, up_axis: str = "z", forward_axis: str = "x") -> np.ndarray:
+    """Rotate (n, 3) lab vectors into the hipexo frame (forward, up, forward x up)."""
+    up, fwd = _axis(up_axis), _axis(forward_axis)
+    if abs(up @ fwd) > 0:
+        raise InputError(f"up axis '{up_axis}' and forward axis '{forward_axis}' must differ")
+    basis = np.column_stack([fwd, up, np.cross(fwd, up)])
+    return np.asarray(lab, dtype=float) @ basis
+
+
+def _c3d_leg(data, spec: str, up_axis: str, forward_axis: str, path: Path) -> np.ndarray:
+    if spec.isdigit():
+        k = int(spec)
+        if not 1 <= k <= len(data.platform_forces):
+            raise InputError(f"{path}: no force platform {k} (the file has {len(data.platform_forces)})")
+        lab = data.platform_forces[k - 1]
+    else:
+        lab = np.column_stack([data.analog(spec + axis) for axis in "xyz"])
+    return lab_to_hipexo(lab, up_axis, forward_axis)
+
+
+def _from_c3d(path: Path, external_loads, right, left, up_axis: str, forward_axis: str) -> GrfTrial:
+    from hipexo.io.c3d import read_c3d
+
+    if external_loads is not None:
+        raise InputError(f"{path}: ExternalLoads names .mot columns; for a C3D give --right/--left platform numbers")
+    if not (right and left):
+        raise InputError(f"{path}: say which force platform is which leg (--right N --left N)")
+    if right == left:
+        raise InputError(f"{path}: the same force platform is assigned to both legs")
+    data = read_c3d(path)
+    if data.analogs.size == 0 or data.analog_rate_hz <= 0:
+        raise InputError(f"{path}: the C3D file holds no analog data")
+    t = check_time(data.analog_time_s, path)
+    forces, notes = {}, []
+    for leg, spec in (("r", str(right)), ("l", str(left))):
+        f = _c3d_leg(data, spec, up_axis, forward_axis, path)
+        _check_finite(f, leg, path)
+        if f[:, 1].mean() < 0:
+            f = -f
+            notes.append(f"{leg}: force on the plate negated to the reaction on the foot")
+        forces[leg] = f
+    return GrfTrial(t_s=t, force_n=forces, source="c3d", path=path, notes=notes)
+
+
+def _from_log(path: Path) -> GrfTrial:
+    from hipexo.runtime.logfile import read_log
+
+    signals, attrs = read_log(path)
+    missing = [f"grf_vertical_n_{leg}" for leg in LEGS if f"grf_vertical_n_{leg}" not in signals]
+    if "t_s" not in signals:
+        missing.insert(0, "t_s")
+    if missing:
+        raise InputError(f"{path}: the log lacks {', '.join(missing)}")
+    t = check_time(signals["t_s"], path)
+    fore = next((name for name in FORE_AFT_SIGNALS if all(f"{name}_{leg}" in signals for leg in LEGS)), None)
+    forces = {}
+    for leg in LEGS:
+        f = np.zeros((len(t), 3))
+        f[:, 1] = signals[f"grf_vertical_n_{leg}"]
+        if fore:
+            f[:, 0] = signals[f"{fore}_{leg}"]
+        _check_finite(f, leg, path)
+        forces[leg] = f
+    return GrfTrial(
+        t_s=t, force_n=forces, source="hipexo-log", components="vertical+fore-aft" if fore else "vertical",
+        simulated=bool(attrs.get("simulated", 0)), path=path, signals=signals,
+    )
+
+
+def load_grf(
+    path: Path | str,
+    *,
+    external_loads: Path | str | None = None,
+    right: str | None = None,
+    left: str | None = None,
+    up_axis: str = "z",
+    forward_axis: str = "x",
+) -> GrfTrial:
+    """Load per-leg GRF from .mot/.sto, .c3d or a hipexo log (see the module docstring).
+
+    up_axis, forward_axis : the C3D lab's vertical and walking directions (e.g. "z", "-y").
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix in _TABLE_SUFFIXES:
+        return _from_table(path, external_loads, right, left)
+    if suffix == ".c3d":
+        return _from_c3d(path, external_loads, right, left, up_axis, forward_axis)
+    if suffix in _LOG_SUFFIXES:
+        return _from_log(path)
+    raise InputError(f"{path}: unknown GRF file type '{suffix}' (use .mot, .sto, .c3d or a hipexo .h5 log)")
+
+
+def load_leg_signal(path: Path | str, base: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(t_s, {"r": x_r, "l": x_l}) of the columns/signals `base`_r and `base`_l.
+
+    Reads a hipexo log, an OpenSim .mot/.sto or a CSV with a ``time_s`` (or ``time``) column.
+    Used for the exoskeleton's load-cell force (``measured_force_n``).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix in _LOG_SUFFIXES:
+        from hipexo.runtime.logfile import read_log
+
+        columns, _ = read_log(path)
+        time_name = "t_s"
+    elif suffix in _TABLE_SUFFIXES:
+        from hipexo.io.opensim_files import read_table
+
+        table = read_table(path)
+        columns = {name: table.data[:, i] for i, name in enumerate(table.columns)}
+        time_name = "time"
+    elif suffix == ".csv":
+        import pandas as pd
+
+        try:
+            frame = pd.read_csv(path)
+        except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            raise InputError(f"{path}: not a readable CSV ({' '.join(str(exc).split())})") from None
+        columns = {str(c).strip(): frame[c].to_numpy() for c in frame.columns}
+        time_name = "time_s" if "time_s" in columns else "time"
+    else:
+        raise InputError(f"{path}: unknown file type '{suffix}' (use .h5, .mot, .sto or .csv)")
+    wanted = [time_name] + [f"{base}_{leg}" for leg in LEGS]
+    missing = [name for name in wanted if name not in columns]
+    if missing:
+        raise InputError(f"{path}: missing column(s) {', '.join(missing)}")
+    try:
+        values = {leg: np.asarray(columns[f"{base}_{leg}"], dtype=float) for leg in LEGS}
+        t_raw = np.asarray(columns[time_name], dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{path}: non-numeric values in {', '.join(wanted)}") from None
+    t = check_time(t_raw, path)
+    for leg, x in values.items():
+        if len(x) != len(t):
+            raise InputError(f"{path}: {base}_{leg} has {len(x)} samples but time has {len(t)}")
+        if not np.isfinite(x).all():
+            raise InputError(f"{path}: {base}_{leg} holds NaN or infinite values")
+    return t, values
