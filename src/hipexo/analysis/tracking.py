@@ -21,6 +21,8 @@ Each RMSE is also given as % of the peak desired torque.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
@@ -63,8 +65,16 @@ def highpass(t_s: np.ndarray, x: np.ndarray, cutoff_hz: float = 10.0, order: int
     fs = 1.0 / float(np.median(np.diff(t)))
     if not cutoff_hz < fs / 2:
         raise InputError(f"cutoff {cutoff_hz} Hz must be below the Nyquist frequency {fs / 2:g} Hz")
+    sos = _highpass_sos(int(order), float(cutoff_hz), round(fs, 6)).copy()  # scipy wants it writable
+    x = np.asarray(x, dtype=float)
+    return sosfiltfilt(sos, np.where(np.isfinite(x), x, 0.0))
+
+
+@lru_cache(maxsize=32)
+def _highpass_sos(order: int, cutoff_hz: float, fs: float) -> np.ndarray:
     sos = butter(order, cutoff_hz, btype="highpass", fs=fs, output="sos")
-    return sosfiltfilt(sos, np.nan_to_num(np.asarray(x, dtype=float)))
+    sos.setflags(write=False)  # shared by the cache
+    return sos
 
 
 def oscillation_levels(

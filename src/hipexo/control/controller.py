@@ -29,12 +29,12 @@ from hipexo.control import safety
 from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig, ProfileParams
 from hipexo.control.force import desired_force, net_torque
-from hipexo.control.phase import phase_ready, stride_pct, update_phase
+from hipexo.control.phase import register_heel_strike, schmitt_step, stride_pct
 from hipexo.control.pid import pid_step
 from hipexo.control.profile import profile_torque
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def controller_tick(
     t_s, grf_n, force_n, angle_rad, sample_id, remote_stop, heartbeat_t_s, params, legs, shared, out
 ):
@@ -68,12 +68,21 @@ def controller_tick(
     shared[S.S_FADE_PENDING] = 0.0
 
     # 2. per leg ---------------------------------------------------------------------------
+    # Helpers take and return scalars: passing arrays to a njit call costs ~20 ns each.
     for i in range(2):
-        leg = legs[i]
-        update_phase(t_s, grf_n[i], leg, params)
-        ready = phase_ready(leg, params)
-        s = stride_pct(t_s, leg)
-        t_est = leg[S.L_T_EST]
+        armed, off_start, t_hs = schmitt_step(
+            t_s, grf_n[i], legs[i, S.L_ARMED], legs[i, S.L_OFF_START], legs[i, S.L_PREV_GRF],
+            legs[i, S.L_PREV_T], params[S.P_HS_ON], params[S.P_HS_OFF], params[S.P_HS_MIN_OFF_S],
+        )
+        legs[i, S.L_ARMED] = armed
+        legs[i, S.L_OFF_START] = off_start
+        legs[i, S.L_PREV_GRF] = grf_n[i]
+        legs[i, S.L_PREV_T] = t_s
+        if not math.isnan(t_hs):
+            register_heel_strike(t_hs, legs, i, params)
+        ready = legs[i, S.L_N_ACC] >= params[S.P_N_AVG]
+        t_est = legs[i, S.L_T_EST]
+        s = stride_pct(t_s, legs[i, S.L_HS_T], t_est)
         code = code_all
         if code == safety.NONE:
             code = safety.check_load_cell(
@@ -82,66 +91,66 @@ def controller_tick(
         if code == safety.NONE and not math.isfinite(angle_rad[i]):
             code = safety.SENSOR_ANGLE
         if code == safety.NONE and ready:
-            if t_s - leg[S.L_HS_T] >= params[S.P_TIMEOUT_RATIO] * t_est:
+            if t_s - legs[i, S.L_HS_T] >= params[S.P_TIMEOUT_RATIO] * t_est:
                 code = safety.NO_HEEL_STRIKE
-        # assistance level: fade in over one stride once ready
-        if ready and leg[S.L_FAULT] == 0.0:
-            leg[S.L_LEVEL] = min(1.0, leg[S.L_LEVEL] + dt / t_est)
-        else:
-            leg[S.L_LEVEL] = 0.0
+        # assistance level: fades in over one estimated stride once ready
+        level = 0.0
+        if ready and legs[i, S.L_FAULT] == 0.0:
+            level = min(1.0, legs[i, S.L_LEVEL] + dt / t_est)
+        legs[i, S.L_LEVEL] = level
         if fade_pending:
-            leg[S.L_FADE_T0] = t_s
-            leg[S.L_FADE_DUR] = t_est if ready else 0.0
-        w = 1.0
-        if leg[S.L_FADE_DUR] > 0.0:
-            w = min(max((t_s - leg[S.L_FADE_T0]) / leg[S.L_FADE_DUR], 0.0), 1.0)
-        tau = profile_torque(s, params[S.P_ONSET], params[S.P_PEAK], params[S.P_END], params[S.P_MAG_NM])
-        if w < 1.0:
-            tau_old = profile_torque(
-                s, params[S.P_OLD_ONSET], params[S.P_OLD_PEAK], params[S.P_OLD_END], params[S.P_OLD_MAG_NM]
-            )
-            tau = w * tau + (1.0 - w) * tau_old
-        tau *= leg[S.L_LEVEL] * ramp
-        f_des = desired_force(
-            tau, angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K], params[S.P_FLEX_SLACK],
-            params[S.P_PRETENSION],
-        )
+            legs[i, S.L_FADE_T0] = t_s
+            legs[i, S.L_FADE_DUR] = t_est if ready else 0.0
+        tau = 0.0
+        if level * ramp > 0.0:
+            tau = profile_torque(s, params[S.P_ONSET], params[S.P_PEAK], params[S.P_END],
+                                 params[S.P_MAG_NM])
+            if legs[i, S.L_FADE_DUR] > 0.0:
+                w = (t_s - legs[i, S.L_FADE_T0]) / legs[i, S.L_FADE_DUR]
+                if w < 1.0:
+                    w = max(w, 0.0)
+                    tau_old = profile_torque(s, params[S.P_OLD_ONSET], params[S.P_OLD_PEAK],
+                                             params[S.P_OLD_END], params[S.P_OLD_MAG_NM])
+                    tau = w * tau + (1.0 - w) * tau_old
+            tau *= level * ramp
+        f_des = desired_force(tau, angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K],
+                              params[S.P_FLEX_SLACK], params[S.P_PRETENSION])
         if code == safety.NONE and not f_des <= params[S.P_FUSE_N]:
             code = safety.FORCE_COMMANDED
-        if code != safety.NONE and leg[S.L_FAULT] == 0.0:
-            leg[S.L_FAULT] = code
-            leg[S.L_FAULT_T] = t_s
+        if code != safety.NONE and legs[i, S.L_FAULT] == 0.0:
+            legs[i, S.L_FAULT] = code
+            legs[i, S.L_FAULT_T] = t_s
         out[i, S.O_STRIDE_PCT] = s
         out[i, S.O_DES_TORQUE] = tau
         out[i, S.O_DES_FORCE] = f_des
-        out[i, S.O_ACT_TORQUE] = net_torque(
-            force_n[i], angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K], params[S.P_FLEX_SLACK]
-        )
-        out[i, S.O_ASSIST] = 1.0 if ready and leg[S.L_LEVEL] * ramp > 0.0 else 0.0
+        out[i, S.O_ACT_TORQUE] = net_torque(force_n[i], angle_rad[i], params[S.P_LEVER_M],
+                                            params[S.P_FLEX_K], params[S.P_FLEX_SLACK])
+        out[i, S.O_ASSIST] = 1.0 if ready and level * ramp > 0.0 else 0.0
 
     # 3./4. bilateral stop or PID ----------------------------------------------------------
     any_fault = legs[0, S.L_FAULT] != 0.0 or legs[1, S.L_FAULT] != 0.0
     for i in range(2):
-        leg = legs[i]
         if any_fault:
-            if leg[S.L_FAULT] == 0.0:
-                leg[S.L_FAULT] = safety.OTHER_LEG
-                leg[S.L_FAULT_T] = t_s
-            leg[S.L_LEVEL] = 0.0
-            leg[S.L_INTEG] = 0.0
+            if legs[i, S.L_FAULT] == 0.0:
+                legs[i, S.L_FAULT] = safety.OTHER_LEG
+                legs[i, S.L_FAULT_T] = t_s
+            legs[i, S.L_LEVEL] = 0.0
+            legs[i, S.L_INTEG] = 0.0
             out[i, S.O_VELOCITY] = 0.0
             out[i, S.O_DES_TORQUE] = 0.0
             out[i, S.O_DES_FORCE] = 0.0
             out[i, S.O_ASSIST] = 0.0
         else:
-            if out[i, S.O_ASSIST] == 0.0:
-                leg[S.L_INTEG] = 0.0
-            e = out[i, S.O_DES_FORCE] - force_n[i]
-            out[i, S.O_VELOCITY] = pid_step(
-                e, force_n[i], dt, params[S.P_KP], params[S.P_KI], params[S.P_KD], params[S.P_V_MAX],
-                params[S.P_I_MAX], params[S.P_DFILT_HZ], leg,
+            integ = legs[i, S.L_INTEG] if out[i, S.O_ASSIST] != 0.0 else 0.0
+            v, integ, filt = pid_step(
+                out[i, S.O_DES_FORCE] - force_n[i], force_n[i], dt, params[S.P_KP],
+                params[S.P_KI], params[S.P_KD], params[S.P_V_MAX], params[S.P_I_MAX],
+                params[S.P_DFILT_HZ], integ, legs[i, S.L_FILT_F],
             )
-        out[i, S.O_FAULT] = leg[S.L_FAULT]
+            legs[i, S.L_INTEG] = integ if out[i, S.O_ASSIST] != 0.0 else 0.0
+            legs[i, S.L_FILT_F] = filt
+            out[i, S.O_VELOCITY] = v
+        out[i, S.O_FAULT] = legs[i, S.L_FAULT]
 
 
 def _leg_index(leg: int | str) -> int:
@@ -268,7 +277,7 @@ class Controller:
         legs[:, S.L_FAULT_T] = 0.0
         legs[:, S.L_LEVEL] = 0.0
         legs[:, S.L_INTEG] = 0.0
-        legs[:, S.L_FILT_INIT] = 0.0
+        legs[:, S.L_FILT_F] = np.nan
         legs[:, S.L_N_ACC] = 0.0
         legs[:, S.L_REJECT_RUN] = 0.0
         legs[:, S.L_BUF_POS] = 0.0

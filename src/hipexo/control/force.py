@@ -21,13 +21,13 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flexion_spring_torque(theta_rad: float, k_nm_per_rad: float, slack_rad: float) -> float:
     """Flexion torque of the passive springs at hip angle `theta_rad`, Nm (>= 0)."""
     return k_nm_per_rad * max(0.0, slack_rad - theta_rad)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def desired_force(
     tau_des_nm: float,
     theta_rad: float,
@@ -41,7 +41,7 @@ def desired_force(
     return max(pretension_n, f)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def net_torque(force_n: float, theta_rad: float, lever_m: float, k_nm_per_rad: float, slack_rad: float) -> float:
     """Net extension torque (Nm) of cable force `force_n` and the flexion springs."""
     return force_n * lever_m - flexion_spring_torque(theta_rad, k_nm_per_rad, slack_rad)

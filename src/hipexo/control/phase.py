@@ -45,79 +45,90 @@ from hipexo.control.state import (
 )
 
 
-@njit(cache=True)
-def register_heel_strike(t_hs: float, leg, params) -> bool:
-    """Record a heel strike at `t_hs` (s) in one leg's state; True if its stride was accepted."""
+@njit(cache=True, error_model="numpy")
+def register_heel_strike(t_hs: float, legs, i: int, params) -> bool:
+    """Record a heel strike at `t_hs` (s) in leg `i`'s state; True if its stride was accepted."""
     n_avg = min(int(params[P_N_AVG]), MAX_AVG)
-    last = leg[L_HS_T]
-    leg[L_HS_T] = t_hs
-    leg[L_N_HS] += 1.0
+    last = legs[i, L_HS_T]
+    legs[i, L_HS_T] = t_hs
+    legs[i, L_N_HS] += 1.0
     if math.isnan(last):
         return False
     d = t_hs - last
     ok = params[P_STRIDE_MIN_S] <= d <= params[P_STRIDE_MAX_S]
-    est = leg[L_T_EST]
+    est = legs[i, L_T_EST]
     if ok and not math.isnan(est):
         ok = params[P_ACCEPT_LO] * est <= d <= params[P_ACCEPT_HI] * est
     if not ok:
-        leg[L_REJECT_RUN] += 1.0
-        if leg[L_REJECT_RUN] >= params[P_RESET_AFTER]:
-            leg[L_N_ACC] = 0.0
-            leg[L_T_EST] = math.nan
-            leg[L_REJECT_RUN] = 0.0
-            leg[L_BUF_POS] = 0.0
+        legs[i, L_REJECT_RUN] += 1.0
+        if legs[i, L_REJECT_RUN] >= params[P_RESET_AFTER]:
+            legs[i, L_N_ACC] = 0.0
+            legs[i, L_T_EST] = math.nan
+            legs[i, L_REJECT_RUN] = 0.0
+            legs[i, L_BUF_POS] = 0.0
         return False
-    pos = int(leg[L_BUF_POS])
-    leg[L_BUF + pos] = d
-    leg[L_BUF_POS] = (pos + 1) % n_avg
-    leg[L_N_ACC] += 1.0
-    leg[L_REJECT_RUN] = 0.0
-    n = min(int(leg[L_N_ACC]), n_avg)
+    pos = int(legs[i, L_BUF_POS])
+    legs[i, L_BUF + pos] = d
+    legs[i, L_BUF_POS] = (pos + 1) % n_avg
+    legs[i, L_N_ACC] += 1.0
+    legs[i, L_REJECT_RUN] = 0.0
+    n = min(int(legs[i, L_N_ACC]), n_avg)
     total = 0.0
     for k in range(n):
-        total += leg[L_BUF + k]
-    leg[L_T_EST] = total / n
+        total += legs[i, L_BUF + k]
+    legs[i, L_T_EST] = total / n
     return True
 
 
-@njit(cache=True)
-def update_phase(t: float, grf_n: float, leg, params) -> bool:
-    """Advance one leg's Schmitt trigger by one GRF sample; True when a heel strike occurred."""
-    struck = False
-    if grf_n < params[P_HS_OFF]:
-        if math.isnan(leg[L_OFF_START]):
-            leg[L_OFF_START] = t
+@njit(cache=True, error_model="numpy")
+def schmitt_step(t, grf_n, armed, off_start, prev_grf, prev_t, on_n, off_n, min_off_s):
+    """One GRF sample through the Schmitt trigger (scalars in and out, for speed).
+
+    Returns (armed, off_start, t_hs): the new trigger state and the interpolated heel-strike
+    time, s, or NaN when this sample is no heel strike.
+    """
+    t_hs = math.nan
+    if grf_n < off_n:
+        if math.isnan(off_start):
+            off_start = t
         # 1e-9 s tolerance: sample times are sums of floating-point ticks
-        if t - leg[L_OFF_START] >= params[P_HS_MIN_OFF_S] - 1e-9:
-            leg[L_ARMED] = 1.0
+        if t - off_start >= min_off_s - 1e-9:
+            armed = 1.0
     else:
-        leg[L_OFF_START] = math.nan
-        if leg[L_ARMED] == 1.0 and grf_n >= params[P_HS_ON]:
-            g0 = leg[L_PREV_GRF]
-            t0 = leg[L_PREV_T]
+        off_start = math.nan
+        if armed == 1.0 and grf_n >= on_n:
             t_hs = t
-            if not math.isnan(g0) and g0 < params[P_HS_ON] and grf_n > g0:
-                t_hs = t0 + (params[P_HS_ON] - g0) / (grf_n - g0) * (t - t0)
-            leg[L_ARMED] = 0.0
-            register_heel_strike(t_hs, leg, params)
-            struck = True
-    leg[L_PREV_GRF] = grf_n
-    leg[L_PREV_T] = t
-    return struck
+            if not math.isnan(prev_grf) and prev_grf < on_n and grf_n > prev_grf:
+                t_hs = prev_t + (on_n - prev_grf) / (grf_n - prev_grf) * (t - prev_t)
+            armed = 0.0
+    return armed, off_start, t_hs
 
 
-@njit(cache=True)
-def stride_pct(t: float, leg) -> float:
-    """Phase, % of the estimated stride since the last heel strike (0 while unknown)."""
-    est = leg[L_T_EST]
-    hs = leg[L_HS_T]
-    if math.isnan(est) or math.isnan(hs):
+@njit(cache=True, error_model="numpy")
+def update_phase(t: float, grf_n: float, legs, i: int, params) -> bool:
+    """Advance leg `i`'s trigger by one GRF sample; True when a heel strike occurred.
+
+    The controller tick does exactly this, inline: `schmitt_step` then, on a heel strike,
+    `register_heel_strike`.
+    """
+    armed, off_start, t_hs = schmitt_step(
+        t, grf_n, legs[i, L_ARMED], legs[i, L_OFF_START], legs[i, L_PREV_GRF],
+        legs[i, L_PREV_T], params[P_HS_ON], params[P_HS_OFF], params[P_HS_MIN_OFF_S],
+    )
+    legs[i, L_ARMED] = armed
+    legs[i, L_OFF_START] = off_start
+    legs[i, L_PREV_GRF] = grf_n
+    legs[i, L_PREV_T] = t
+    if math.isnan(t_hs):
+        return False
+    register_heel_strike(t_hs, legs, i, params)
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def stride_pct(t: float, hs_t: float, t_est: float) -> float:
+    """Phase, % of the estimated stride `t_est` since the heel strike `hs_t` (0 if unknown)."""
+    if math.isnan(t_est) or math.isnan(hs_t):
         return 0.0
-    s = 100.0 * (t - hs) / est
+    s = 100.0 * (t - hs_t) / t_est
     return min(max(s, 0.0), 100.0)
-
-
-@njit(cache=True)
-def phase_ready(leg, params) -> bool:
-    """True once N strides have been accepted (assistance may start)."""
-    return leg[L_N_ACC] >= params[P_N_AVG]

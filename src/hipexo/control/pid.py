@@ -19,17 +19,15 @@ import math
 
 from numba import njit
 
-from hipexo.control.state import L_FILT_F, L_FILT_INIT, L_INTEG
 
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lowpass_alpha(dt_s: float, cutoff_hz: float) -> float:
     """Smoothing factor of a first-order low-pass (backward Euler) with cutoff `cutoff_hz`."""
     rc = 1.0 / (2.0 * math.pi * cutoff_hz)
     return dt_s / (dt_s + rc)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pid_step(
     error_n: float,
     measured_n: float,
@@ -40,18 +38,21 @@ def pid_step(
     v_max: float,
     i_max: float,
     cutoff_hz: float,
-    leg,
-) -> float:
-    """One PID update for one leg (state in `leg`); returns the velocity command, m/s."""
-    if leg[L_FILT_INIT] == 0.0:
-        leg[L_FILT_F] = measured_n
-        leg[L_FILT_INIT] = 1.0
+    integ: float,
+    filt: float,
+):
+    """One PID update (scalars in and out, for speed).
+
+    `integ` is the error integral so far, N s; `filt` the low-passed measurement of the last
+    tick, N (NaN on the first tick: the filter starts at the measurement, no derivative kick).
+    Returns (velocity command m/s, new integ, new filt).
+    """
+    if math.isnan(filt):
         d_meas = 0.0
+        filt_new = measured_n
     else:
-        prev = leg[L_FILT_F]
-        leg[L_FILT_F] = prev + lowpass_alpha(dt_s, cutoff_hz) * (measured_n - prev)
-        d_meas = (leg[L_FILT_F] - prev) / dt_s
-    integ = leg[L_INTEG] + error_n * dt_s
-    leg[L_INTEG] = min(max(integ, -i_max), i_max)
-    v = kp * error_n + ki * leg[L_INTEG] - kd * d_meas
-    return min(max(v, -v_max), v_max)
+        filt_new = filt + lowpass_alpha(dt_s, cutoff_hz) * (measured_n - filt)
+        d_meas = (filt_new - filt) / dt_s
+    integ = min(max(integ + error_n * dt_s, -i_max), i_max)
+    v = kp * error_n + ki * integ - kd * d_meas
+    return min(max(v, -v_max), v_max), integ, filt_new

@@ -39,7 +39,7 @@ def profile_spans(onset_pct: float, peak_pct: float, end_pct: float) -> tuple[fl
     return rise, fall
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def profile_torque(s_pct: float, onset_pct: float, peak_pct: float, end_pct: float, peak_nm: float) -> float:
     """Desired extension torque (Nm) at stride phase `s_pct` (%); parameters pre-validated."""
     rise = (peak_pct - onset_pct) % 100.0

@@ -54,7 +54,7 @@ FAULT_REASONS = {
 FUSE_CODES = (FORCE_MEASURED, FORCE_COMMANDED)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def check_load_cell(force_n: float, lc_min_n: float, lc_max_n: float, fuse_n: float) -> int:
     """Fault code of one load-cell reading (NaN, out of range, above the fuse), else NONE."""
     if math.isnan(force_n):
@@ -66,7 +66,7 @@ def check_load_cell(force_n: float, lc_min_n: float, lc_max_n: float, fuse_n: fl
     return NONE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def check_remote(t_s: float, remote_stop: bool, heartbeat_t_s: float, timeout_s: float) -> int:
     """Fault code of the remote stop and its heartbeat, else NONE."""
     if remote_stop:

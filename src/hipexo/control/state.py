@@ -66,9 +66,8 @@ L_REJECT_RUN = 7  # consecutive rejected strides
 L_BUF_POS = 8
 L_BUF = 9  # MAX_AVG slots of accepted durations, s
 L_INTEG = L_BUF + MAX_AVG  # integral of force error, N s
-L_FILT_F = L_INTEG + 1  # 30 Hz low-passed measured force, N
-L_FILT_INIT = L_FILT_F + 1
-L_LEVEL = L_FILT_INIT + 1  # assistance level 0..1 (fade in / ramp down)
+L_FILT_F = L_INTEG + 1  # 30 Hz low-passed measured force, N (NaN: filter not started)
+L_LEVEL = L_FILT_F + 1  # assistance level 0..1 (fade in / ramp down)
 L_FADE_T0 = L_LEVEL + 1  # start of the current profile cross-fade, s
 L_FADE_DUR = L_FADE_T0 + 1
 L_FAULT = L_FADE_DUR + 1  # latched fault code (hipexo.control.safety)
@@ -112,7 +111,7 @@ OUT_SIGNALS = (
 def new_state() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fresh (legs, shared, out) arrays for a controller that has seen nothing yet."""
     legs = np.zeros((2, N_LEG))
-    for col in (L_OFF_START, L_PREV_GRF, L_PREV_T, L_HS_T, L_T_EST, L_FADE_T0):
+    for col in (L_OFF_START, L_PREV_GRF, L_PREV_T, L_HS_T, L_T_EST, L_FILT_F, L_FADE_T0):
         legs[:, col] = np.nan
     shared = np.zeros(N_SHARED)
     shared[[S_T_PREV, S_SAMPLE_ID, S_SAMPLE_T, S_RAMP_T0]] = np.nan

@@ -68,14 +68,14 @@ def new_actuator(
     return state, np.zeros((2, MAX_DELAY_TICKS))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cable_force(x_m: float, theta_rad: float, act_params) -> float:
     """True cable tension, N: k_eff max(0, x_m + r theta - L0)."""
     stretch = x_m + act_params[A_LEVER] * theta_rad - act_params[A_L0]
     return act_params[A_K_EFF] * max(0.0, stretch)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def actuator_step(v_cmd, act_params, act_state, delay_line) -> None:
     """Advance both motors by one tick under velocity commands `v_cmd` (2,), m/s."""
     delay = int(act_params[A_DELAY])

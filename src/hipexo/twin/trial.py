@@ -62,7 +62,7 @@ MEAN_KEYS = (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, shared, out,
              act_params, act_state, delay_line, rec):
     """The compiled trial loop; fills `rec` (N_OUT + N_DIAG, 2, n): outputs, then diagnostics."""

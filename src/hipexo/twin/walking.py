@@ -7,10 +7,11 @@ in swing to a ~+28 deg peak near 87 % and back to heel strike. It is a periodic 
 peak-extension angles.
 
 Stride durations vary stride to stride (normal, CV 2 %, Hausdorff 2005); the left heel strike
-falls half a stride after the right. Each belt's vertical GRF is a double hump (peaks ~1.12
+falls half a stride after the right. Each belt's vertical GRF is a double hump (peaks ~1.15
 body weight, mid-stance valley ~0.83) over the stance fraction (62 %, Perry 1992) of the
-stride that starts at its heel strike, zero in swing, plus white noise. Body weight includes the
-exoskeleton mass. The GRF rises steeply (50 N within ~4 ms of contact), as at a real heel strike.
+stride that starts at its heel strike, zero in swing, plus white noise; it is scaled so that
+the two belts' mean over a stride equals body weight (vertical momentum balance). Body weight
+includes the exoskeleton mass. The GRF rises steeply (50 N within ~4 ms of contact), as at a real heel strike.
 
 Everything is vectorised numpy; `heel_strikes_s` are the true contact times.
 """
@@ -31,21 +32,41 @@ _SHAPE_G = np.array([1.0, 0.80, 0.45, 0.0, 0.225, 0.725, 1.075, 1.0])
 _HIP_SHAPE = CubicSpline(_SHAPE_PCT, _SHAPE_G, bc_type="periodic")
 
 
+def _grf_raw(s: np.ndarray) -> np.ndarray:
+    return np.sin(np.pi * s) ** 0.6 * (0.88 - 0.22 * np.cos(4.0 * np.pi * s))
+
+
+_GRF_RAW_MEAN = float(_grf_raw(np.linspace(0.0, 1.0, 200001)).mean())
+
+
 def grf_shape(s: np.ndarray) -> np.ndarray:
-    """Vertical GRF over stance, fraction of body weight, at stance fraction `s` in [0, 1]."""
+    """Vertical GRF shape over stance at stance fraction `s` in [0, 1], unit mean over stance.
+
+    Double hump (peaks at ~25 % and ~75 % of stance, valley ~0.73 x peak at mid-stance) with a
+    steep rise at contact.
+    """
     s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    raw = np.sin(np.pi * s) ** 0.6 * (0.88 - 0.22 * np.cos(4.0 * np.pi * s))
-    return 1.12 * raw / _GRF_RAW_MAX
+    return _lookup(_GRF_TABLE, s)
 
 
-_GRF_RAW_MAX = float(
-    np.max(np.sin(np.pi * np.linspace(0, 1, 2001)) ** 0.6 * (0.88 - 0.22 * np.cos(4 * np.pi * np.linspace(0, 1, 2001))))
-)
+# Lookup tables (linear interpolation between 8193 points: error < 1e-6 of the range), ~20x
+# faster than evaluating the spline and the powers sample by sample.
+_TABLE_X = np.linspace(0.0, 1.0, 8193)
+_HIP_TABLE = _HIP_SHAPE(_TABLE_X)
+_GRF_TABLE = _grf_raw(_TABLE_X) / _GRF_RAW_MEAN
+
+
+def _lookup(table: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Linear interpolation of `table` (uniform on [0, 1]) at `x` in [0, 1]."""
+    pos = x * (table.size - 1)
+    i = np.minimum(pos.astype(np.intp), table.size - 2)
+    frac = pos - i
+    return table[i] + frac * (table[i + 1] - table[i])
 
 
 def hip_angle_deg(p: np.ndarray, flexion_hs_deg: float = 25.0, extension_deg: float = -15.0) -> np.ndarray:
     """Hip flexion angle (deg) at stride fraction `p` (0 = heel strike, periodic)."""
-    g = _HIP_SHAPE(np.mod(np.asarray(p, dtype=float), 1.0))
+    g = _lookup(_HIP_TABLE, np.mod(np.asarray(p, dtype=float), 1.0))
     return extension_deg + (flexion_hs_deg - extension_deg) * g
 
 
@@ -96,9 +117,14 @@ def walking_at(
     angle = np.empty((t.size, 2))
     grf = np.empty((t.size, 2))
     for j, hs in enumerate((hs_r, hs_l)):
-        p = _phase(t, hs)
-        angle[:, j] = np.deg2rad(hip_angle_deg(p, cfg.hip_flexion_at_hs_deg, cfg.hip_extension_peak_deg))
-        grf[:, j] = np.where(p < cfg.stance_fraction, weight_n * grf_shape(p / cfg.stance_fraction), 0.0)
+        p = _phase(t, hs)  # in [0, 1)
+        g = _lookup(_HIP_TABLE, p)
+        lo, hi = cfg.hip_extension_peak_deg, cfg.hip_flexion_at_hs_deg
+        angle[:, j] = np.deg2rad(lo + (hi - lo) * g)
+        # steady walking: the two legs' GRFs average to body weight over a stride (vertical
+        # momentum balance), so each stance carries weight / (2 x stance fraction) on average
+        scale = weight_n / (2.0 * cfg.stance_fraction)
+        grf[:, j] = np.where(p < cfg.stance_fraction, scale * grf_shape(p / cfg.stance_fraction), 0.0)
     grf += cfg.grf_noise_n * rng.standard_normal(grf.shape)
     return angle, grf
 
