@@ -1,0 +1,108 @@
+"""Every fault latches, stops both legs in the same tick, and stays until reset."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hipexo.control import safety
+from hipexo.control.config import ControllerConfig, ProfileParams
+
+Z = np.zeros(2)
+
+
+def _assisting(walker, config=None):
+    w = walker(config)
+    w.run(5.0)
+    assert w.c.assist_on.all() and not w.c.fault.any()
+    return w
+
+
+def _tick(w, *, force=None, angle=None, sample=None, remote=False, beat=None, dt=1e-3):
+    w.t += dt
+    w.k += 1
+    f = w.force if force is None else np.asarray(force, float)
+    return w.c.tick(w.t, np.array([0.0, 600.0]), f, Z if angle is None else np.asarray(angle, float),
+                    w.k if sample is None else sample, remote, w.t if beat is None else beat)
+
+
+@pytest.mark.parametrize(
+    "kwargs, code",
+    [
+        (dict(force=[350.0, 20.0]), safety.FORCE_MEASURED),
+        (dict(force=[math.nan, 20.0]), safety.SENSOR_NAN),
+        (dict(force=[-120.0, 20.0]), safety.SENSOR_RANGE),
+        (dict(angle=[math.nan, 0.0]), safety.SENSOR_ANGLE),
+    ],
+)
+def test_leg_fault_latches_and_stops_both_legs_in_the_same_tick(walker, kwargs, code):
+    w = _assisting(walker)
+    v = _tick(w, **kwargs)
+    assert np.all(v == 0.0)
+    assert list(w.c.fault) == [code, safety.OTHER_LEG]
+    assert not w.c.assist_on.any() and np.all(w.c.desired_torque_nm == 0)
+    assert "at t =" in w.c.fault_reason("r") and "other leg" in w.c.fault_reason("l")
+    for _ in range(50):  # the condition clears; the fault stays
+        assert np.all(_tick(w) == 0.0)
+    assert list(w.c.fault) == [code, safety.OTHER_LEG]
+
+
+@pytest.mark.parametrize(
+    "kwargs, code",
+    [
+        (dict(remote=True), safety.REMOTE_STOP),
+        (dict(beat=-1.0), safety.HEARTBEAT_LOSS),
+        (dict(dt=-0.5), safety.CLOCK),
+    ],
+)
+def test_shared_faults_latch_on_both_legs(walker, kwargs, code):
+    w = _assisting(walker)
+    v = _tick(w, **kwargs)
+    assert np.all(v == 0.0) and list(w.c.fault) == [code, code]
+    _tick(w, dt=1.0)
+    assert list(w.c.fault) == [code, code]
+
+
+def test_stale_load_cell_faults_when_the_newest_sample_is_5_ms_old(walker):
+    w = _assisting(walker)
+    sid = w.k
+    for _ in range(4):  # 1-4 ms old: still fine
+        _tick(w, sample=sid)
+        assert not w.c.fault.any()
+    assert np.all(_tick(w, sample=sid) == 0.0)  # 5 ms old
+    assert list(w.c.fault) == [safety.SENSOR_STALE] * 2
+
+
+def test_heartbeat_timeout_is_200_ms(walker):
+    w = _assisting(walker)
+    beat = w.t
+    while w.t < beat + 0.199 - 1e-9:
+        _tick(w, beat=beat)
+        assert not w.c.fault.any()
+    _tick(w, beat=beat)
+    assert list(w.c.fault) == [safety.HEARTBEAT_LOSS] * 2
+
+
+def test_commanded_force_above_fuse(walker):
+    # 0.44 Nm/kg x 65.3 kg = 28.7 Nm: passes validation (287 N < 300 N) but with the springs'
+    # 2.1 Nm at 0 rad the peak command is (28.7 + 2.1) / 0.1 = 308 N
+    cfg = ControllerConfig(profile=ProfileParams(magnitude_nm_per_kg=0.44))
+    w = walker(cfg)
+    rec = w.run(8.0)
+    k = int(np.argmax(rec["fault"][:, 0] != 0))
+    assert w.c.fault[0] in (safety.FORCE_COMMANDED, safety.OTHER_LEG)
+    assert safety.FORCE_COMMANDED in w.c.fault
+    assert np.all(rec["v"][k:] == 0.0)
+    assert np.max(rec["force"][:k]) <= 300.0
+
+
+def test_reset_clears_and_restarts_the_stride_estimate(walker):
+    w = _assisting(walker)
+    _tick(w, remote=True)
+    w.c.reset_faults()
+    assert not w.c.fault.any()
+    assert np.isnan(w.c.stride_period_s).all()
+    rec = w.run(5.0)
+    # three new strides (~3.3 s) before assistance, then on again without faults
+    on = rec["t"][rec["assist"][:, 0] > 0]
+    assert on.size and on[0] - rec["t"][0] > 3.0 and not w.c.fault.any()
