@@ -48,6 +48,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("simulate", "simulate", "simulate"),
     ("metabolic", "metabolic", "metabolic"),
     ("tune", "tune", "tune"),
+    ("biomech", "biomech", "biomech"),
 ]
 
 

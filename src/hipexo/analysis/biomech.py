@@ -151,10 +151,11 @@ def analyse_trial(
     t = np.asarray(t_s, dtype=float)
     forces = {"r": np.asarray(grf_right_n, dtype=float), "l": np.asarray(grf_left_n, dtype=float)}
     for leg, f in forces.items():
+        side = "right" if leg == "r" else "left"
         if f.shape != (len(t), 3):
-            raise InputError(f"{leg} GRF must be (n, 3) with n = {len(t)} samples, got {f.shape}")
+            raise InputError(f"{side} GRF must be (n, 3) with n = {len(t)} samples, got {f.shape}")
         if not np.isfinite(f).all():
-            raise InputError(f"{leg} GRF holds NaN or infinite values")
+            raise InputError(f"{side} GRF holds NaN or infinite values")
     moments = _check_series("hip moment", hip_flexion_moment_nm)
     exo = _check_series("exo force", exo_force_n)
     angles = _check_series("hip angle", hip_flexion_angle_rad)

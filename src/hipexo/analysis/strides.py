@@ -77,8 +77,9 @@ def outside_band_fraction(curves: np.ndarray, iqr_factor: float = OUTLIER_IQR_FA
     """Per stride, the fraction of samples outside median +- `iqr_factor` IQR (across strides).
 
     curves : (n_strides, n_points) or (n_strides, n_points, k); with k channels the fraction is
-    per channel, shape (n_strides, k). A band of zero width (all strides equal there, e.g. zero
-    force in swing) contains the samples equal to it, up to rounding (1e-9 of the curves' range).
+    per channel, shape (n_strides, k). The band is never narrower than +-0.1 % of the median
+    curve's range, so that strides equal up to rounding (identical synthetic strides, zero
+    force in swing) are inside it; with measured strides the IQR is far wider than that.
     """
     x = np.asarray(curves, dtype=float)
     if x.ndim not in (2, 3):
@@ -86,8 +87,7 @@ def outside_band_fraction(curves: np.ndarray, iqr_factor: float = OUTLIER_IQR_FA
     if not np.isfinite(x).all():
         raise InputError("stride curves hold NaN or infinite values")
     q1, med, q3 = np.percentile(x, [25.0, 50.0, 75.0], axis=0)
-    span = np.ptp(x, axis=(0, 1)) if x.size else 0.0
-    half_width = iqr_factor * (q3 - q1) + 1e-9 * span
+    half_width = np.maximum(iqr_factor * (q3 - q1), 1e-3 * np.ptp(med, axis=0))
     outside = np.abs(x - med) > half_width
     return outside.mean(axis=1)
 

@@ -1,0 +1,304 @@
+"""OpenSim from Python: scaling, inverse kinematics, inverse dynamics, exoskeleton mass.
+
+Paper §2.4: the Rajagopal model is scaled to each participant from a static pose ("adjust
+model markers" = the marker placer, "preserve mass distribution"), the exoskeleton's 5.77 kg is
+added to the pelvis, inverse kinematics gives the joint angles and the inverse dynamics tool
+(coordinates low-passed at 6 Hz) the joint moments. These functions drive the `opensim`
+package's ScaleTool, InverseKinematicsTool and InverseDynamicsTool with absolute paths, and
+offer `inverse_dynamics_states` (InverseDynamicsSolver) for moments from given q, q', q'' in
+memory. OpenSim prints model summaries on the C++ stdout; the tools run with stdout sent to
+stderr so that a command's ``--json`` output stays one object.
+
+Exoskeleton mass: added to the pelvis body at its centre of mass, and its inertia scaled by the
+same factor (the exo's mass taken as distributed like the pelvis's) [choice: the paper does not
+say how it adjusted the distribution].
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from hipexo.config.defaults import EXO_MASS_KG, GRF_CUTOFF_HZ
+from hipexo.errors import InputError
+
+
+def _osim():
+    import opensim
+
+    opensim.Logger.setLevelString("warn")
+    return opensim
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send C++ writes to file descriptor 1 to stderr for the duration."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no real stdout (embedded interpreter)
+        yield
+        return
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _strings(values: Sequence[str]):
+    arr = _osim().ArrayStr()
+    for v in values:
+        arr.append(v)
+    return arr
+
+
+def _doubles(values: Sequence[float]):
+    arr = _osim().ArrayDouble()
+    for v in values:
+        arr.append(float(v))
+    return arr
+
+
+def _load_model(model):
+    osim = _osim()
+    if isinstance(model, osim.Model):
+        return model
+    path = Path(model)
+    if not path.exists():
+        raise InputError(f"{path}: no such model file")
+    try:
+        return osim.Model(str(path.resolve()))
+    except RuntimeError as exc:
+        raise InputError(f"{path}: OpenSim cannot load the model ({' '.join(str(exc).split())[:200]})") from None
+
+
+def add_exo_mass(model, mass_kg: float = EXO_MASS_KG, body_name: str = "pelvis",
+                 *, scale_inertia: bool = True):
+    """Add `mass_kg` to body `body_name` of `model` (an opensim.Model or a path); return the model."""
+    osim = _osim()
+    model = _load_model(model)
+    bodies = model.getBodySet()
+    if not bodies.contains(body_name):
+        raise InputError(f"model '{model.getName()}' has no body '{body_name}'")
+    body = bodies.get(body_name)
+    old = body.getMass()
+    new = old + mass_kg
+    if scale_inertia and old > 0:
+        inertia = body.getInertia()
+        mo, pr = inertia.getMoments(), inertia.getProducts()
+        f = new / old
+        body.setInertia(osim.Inertia(mo.get(0) * f, mo.get(1) * f, mo.get(2) * f,
+                                     pr.get(0) * f, pr.get(1) * f, pr.get(2) * f))
+    body.setMass(new)
+    return model
+
+
+def scale_model(
+    generic_model: str | Path,
+    static_trc: str | Path,
+    subject_mass_kg: float,
+    output_model: str | Path,
+    *,
+    measurements: dict[str, tuple[Sequence[tuple[str, str]], Sequence[str]]],
+    marker_weights: dict[str, float] | None = None,
+    time_range_s: tuple[float, float] | None = None,
+    preserve_mass_distribution: bool = True,
+    adjust_markers: bool = True,
+    exo_mass_kg: float = EXO_MASS_KG,
+    exo_body: str = "pelvis",
+) -> Path:
+    """Scale a generic model to a subject, then add the exoskeleton mass; returns the model path.
+
+    measurements : {name: ([(marker_a, marker_b), ...], [body, ...])}: each body is scaled
+    uniformly (X, Y, Z) by the mean ratio of experimental to model marker distances.
+    marker_weights : IK weights for the marker placer (default 1 for every model marker).
+    subject_mass_kg : the participant's mass without the exoskeleton.
+    """
+    osim = _osim()
+    generic = _load_model(generic_model)
+    static_trc = Path(static_trc).resolve()
+    output_model = Path(output_model).resolve()
+    if not static_trc.exists():
+        raise InputError(f"{static_trc}: no such marker file")
+    if time_range_s is None:
+        table = osim.TimeSeriesTableVec3(str(static_trc))
+        times = table.getIndependentColumn()
+        time_range_s = (times[0], times[len(times) - 1])
+    tool = osim.ScaleTool()
+    tool.setName(output_model.stem)
+    tool.setSubjectMass(float(subject_mass_kg))
+    generic_path = output_model.with_name(output_model.stem + "_generic.osim")
+    generic.printToXML(str(generic_path))
+    tool.getGenericModelMaker().setModelFileName(str(generic_path))
+    scaler = tool.getModelScaler()
+    scaler.setApply(True)
+    scaler.setScalingOrder(_strings(["measurements"]))
+    for name, (pairs, bodies) in measurements.items():
+        m = osim.Measurement()
+        m.setName(name)
+        m.setApply(True)
+        for a, b in pairs:
+            m.getMarkerPairSet().cloneAndAppend(osim.MarkerPair(a, b))
+        for body in bodies:
+            scale = osim.BodyScale()
+            scale.setName(body)
+            scale.setAxisNames(_strings(["X", "Y", "Z"]))
+            m.getBodyScaleSet().cloneAndAppend(scale)
+        scaler.getMeasurementSet().cloneAndAppend(m)
+    scaler.setMarkerFileName(str(static_trc))
+    scaler.setTimeRange(_doubles(time_range_s))
+    scaler.setPreserveMassDist(preserve_mass_distribution)
+    scaler.setOutputModelFileName(str(output_model))
+    placer = tool.getMarkerPlacer()
+    placer.setApply(adjust_markers)
+    placer.setStaticPoseFileName(str(static_trc))
+    placer.setTimeRange(_doubles(time_range_s))
+    placer.setOutputModelFileName(str(output_model))
+    markers = generic.getMarkerSet()
+    weights = marker_weights or {markers.get(i).getName(): 1.0 for i in range(markers.getSize())}
+    for name, weight in weights.items():
+        task = osim.IKMarkerTask()
+        task.setName(name)
+        task.setWeight(float(weight))
+        task.setApply(True)
+        placer.getIKTaskSet().cloneAndAppend(task)
+    with _stdout_to_stderr():
+        ok = tool.run()
+    generic_path.unlink(missing_ok=True)
+    if not ok or not output_model.exists():
+        raise InputError(f"OpenSim scaling of {generic_model} to {static_trc.name} failed")
+    scaled = add_exo_mass(osim.Model(str(output_model)), exo_mass_kg, exo_body)
+    scaled.printToXML(str(output_model))
+    return output_model
+
+
+def inverse_kinematics(
+    model: str | Path,
+    trc: str | Path,
+    output_mot: str | Path,
+    *,
+    marker_weights: dict[str, float] | None = None,
+    time_range_s: tuple[float, float] | None = None,
+) -> Path:
+    """Run the OpenSim IK tool (marker tasks only); returns the .mot of coordinates (degrees)."""
+    osim = _osim()
+    model_obj = _load_model(model)
+    trc = Path(trc).resolve()
+    output_mot = Path(output_mot).resolve()
+    if not trc.exists():
+        raise InputError(f"{trc}: no such marker file")
+    tool = osim.InverseKinematicsTool()
+    tool.setModel(model_obj)
+    tool.setMarkerDataFileName(str(trc))
+    if time_range_s is None:
+        table = osim.TimeSeriesTableVec3(str(trc))
+        times = table.getIndependentColumn()
+        time_range_s = (times[0], times[len(times) - 1])
+    tool.setStartTime(time_range_s[0])
+    tool.setEndTime(time_range_s[1])
+    if marker_weights:
+        for name, weight in marker_weights.items():
+            task = osim.IKMarkerTask()
+            task.setName(name)
+            task.setWeight(float(weight))
+            task.setApply(True)
+            tool.getIKTaskSet().cloneAndAppend(task)
+    tool.setOutputMotionFileName(str(output_mot))
+    tool.set_report_errors(False)
+    with _stdout_to_stderr():
+        ok = tool.run()
+    if not ok or not output_mot.exists():
+        raise InputError(f"OpenSim inverse kinematics on {trc.name} failed")
+    return output_mot
+
+
+def inverse_dynamics(
+    model: str | Path,
+    coordinates: str | Path,
+    output_sto: str | Path,
+    *,
+    external_loads: str | Path | None = None,
+    cutoff_hz: float | None = GRF_CUTOFF_HZ,
+    time_range_s: tuple[float, float] | None = None,
+) -> Path:
+    """Run the OpenSim ID tool on a coordinates .mot; returns the .sto of generalised forces.
+
+    cutoff_hz : low-pass of the coordinates inside the tool (OpenSim's 3rd-order Butterworth,
+    forward and backward); None or <= 0 disables it. Muscles are excluded from the model's
+    forces, so the result is the net joint moments (``<coordinate>_moment``, N m).
+    """
+    from hipexo.io.opensim_files import read_table
+
+    osim = _osim()
+    model_obj = _load_model(model)
+    coordinates = Path(coordinates).resolve()
+    output_sto = Path(output_sto).resolve()
+    table = read_table(coordinates)
+    start, end = time_range_s or (float(table.time_s[0]), float(table.time_s[-1]))
+    tool = osim.InverseDynamicsTool()
+    tool.setModel(model_obj)
+    tool.setCoordinatesFileName(str(coordinates))
+    tool.setLowpassCutoffFrequency(float(cutoff_hz) if cutoff_hz and cutoff_hz > 0 else -1.0)
+    tool.setStartTime(start)
+    tool.setEndTime(end)
+    tool.setExcludedForces(_strings(["Muscles"]))
+    if external_loads is not None:
+        tool.setExternalLoadsFileName(str(Path(external_loads).resolve()))
+    tool.setResultsDir(str(output_sto.parent))
+    tool.setOutputGenForceFileName(output_sto.name)
+    with _stdout_to_stderr():
+        ok = tool.run()
+    if not ok or not output_sto.exists():
+        raise InputError(f"OpenSim inverse dynamics on {coordinates.name} failed")
+    return output_sto
+
+
+def inverse_dynamics_states(model, q: np.ndarray, u: np.ndarray, udot: np.ndarray) -> np.ndarray:
+    """Generalised forces (n, n_u) for states (n, n_q) / speeds / accelerations (n, n_u), SI.
+
+    Columns follow the model's coordinate order (`model.getCoordinateSet()`); angles in rad.
+    Uses opensim.InverseDynamicsSolver with gravity and no external loads.
+    """
+    osim = _osim()
+    model = _load_model(model)
+    state = model.initSystem()
+    q, u, udot = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (q, u, udot))
+    nq, nu = state.getNQ(), state.getNU()
+    if q.shape[1] != nq or u.shape[1] != nu or udot.shape[1] != nu:
+        raise InputError(f"states must have {nq} coordinates and {nu} speeds")
+    if not (len(q) == len(u) == len(udot)):
+        raise InputError("q, u and udot must have the same number of rows")
+    solver = osim.InverseDynamicsSolver(model)
+    out = np.empty((len(q), nu))
+    coords = model.getCoordinateSet()
+    for i in range(len(q)):
+        for j in range(coords.getSize()):
+            coords.get(j).setValue(state, q[i, j], False)
+            coords.get(j).setSpeedValue(state, u[i, j])
+        if model.getConstraintSet().getSize():
+            model.assemble(state)
+        model.realizeVelocity(state)
+        tau = solver.solve(state, osim.Vector.createFromMat(udot[i]))
+        out[i] = [tau.get(j) for j in range(nu)]
+    return out
+
+
+def c3d_markers_to_trc(c3d_path: str | Path, trc_path: str | Path, *, up_axis: str = "z",
+                       forward_axis: str = "x") -> Path:
+    """Write a C3D file's markers as a .trc in OpenSim's frame (x forward, y up), same units."""
+    from hipexo.io.c3d import read_c3d
+    from hipexo.io.grf import lab_to_hipexo
+    from hipexo.io.opensim_files import write_trc
+
+    data = read_c3d(c3d_path)
+    n, m, _ = data.markers.shape
+    xyz = lab_to_hipexo(data.markers.reshape(-1, 3), up_axis, forward_axis).reshape(n, m, 3)
+    return write_trc(trc_path, data.marker_time_s, data.marker_labels, xyz, units=data.marker_units)
