@@ -96,6 +96,11 @@ class SimulatedDevice(Device):
         """Device clock, s."""
         return self._k * self.twin.dt_s
 
+    @property
+    def motor_velocity_m_per_s(self) -> np.ndarray:
+        """Actual motor (cable) velocity per leg, m/s."""
+        return self._act_s[:, A.V_M].copy()
+
     def true_force_n(self) -> np.ndarray:
         """The true cable tension per leg now, N (what the wearer feels)."""
         self._load_chunk(self._k)

@@ -107,7 +107,9 @@ class TrialResult:
         """Write the HDF5 log (every 1 kHz signal, both legs), labelled simulated."""
         # The log format belongs to the runtime layer; imported here only, on demand.
         from hipexo.runtime.logfile import write_log
-        attrs = {f"heel_strikes_s_{leg}": np.asarray(v) for leg, v in self.heel_strikes_s.items()}
+        # JSON attributes: read_log treats every 1-D dataset as a signal of the log's length
+        hs = {leg: np.asarray(v).tolist() for leg, v in self.heel_strikes_s.items()}
+        attrs = {"heel_strikes_s_json": json.dumps(hs)}
         attrs["faults_json"] = json.dumps(self.faults, default=float)
         attrs["metrics_json"] = json.dumps({k: v for k, v in self.metrics.items()}, default=float)
         return write_log(Path(path), self.signals, simulated=True, config=self.config, attrs=attrs)

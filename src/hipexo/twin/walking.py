@@ -11,7 +11,7 @@ falls half a stride after the right. Each belt's vertical GRF is a double hump (
 body weight, mid-stance valley ~0.83) over the stance fraction (62 %, Perry 1992) of the
 stride that starts at its heel strike, zero in swing, plus white noise; it is scaled so that
 the two belts' mean over a stride equals body weight (vertical momentum balance). Body weight
-includes the exoskeleton mass. The GRF rises steeply (50 N within ~4 ms of contact), as at a real heel strike.
+includes the exoskeleton mass. The GRF rises steeply (50 N ~5 ms after contact), as at a real heel strike.
 
 Everything is vectorised numpy; `heel_strikes_s` are the true contact times.
 """
