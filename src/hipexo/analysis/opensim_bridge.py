@@ -31,6 +31,8 @@ from hipexo.errors import InputError
 def _osim():
     import opensim
 
+    # OpenSim logs to ./opensim.log by default: keep users' folders clean, warnings to stderr.
+    opensim.Logger.removeFileSink()
     opensim.Logger.setLevelString("warn")
     return opensim
 
