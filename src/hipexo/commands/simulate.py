@@ -110,13 +110,16 @@ def plot_torque(result, path: Path, title: str = "") -> Path:
             ax.fill_between(pct, m - sd, m + sd, color=color, alpha=0.25, lw=0)
             ax.plot(pct, m, color=color, lw=2 if label == "desired" else 1.5,
                     ls="--" if label == "desired" else "-", label=f"{label}, mean +- SD")
+        if not ok.any():
+            ax.text(0.5, 0.5, "no stride with full assistance", ha="center", transform=ax.transAxes)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_title(f"{name} leg ({int(ok.sum())} strides)")
         ax.set_xlabel("stride (% from heel strike)")
         ax.set_xlim(0, 100)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("hip extension torque (Nm)")
-    axes[0].legend(loc="upper right", fontsize=8)
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[0].legend(loc="upper right", fontsize=8)
     fig.suptitle(f"SIMULATED (hipexo digital twin): {title}", fontsize=10)
     fig.tight_layout()
     path = Path(path)
