@@ -90,17 +90,5 @@ def heel_strikes(
     min_phase_s: float = EVENT_MIN_PHASE_S,
     interpolate: bool = False,
 ) -> np.ndarray:
-    """Heel-strike times, s (see `contact_events`)."""
+    """Heel-strike times, s (see `contact_events`; its `toe_offs_s` are the toe-offs)."""
     return contact_events(t_s, fz_n, threshold_n, min_phase_s=min_phase_s, interpolate=interpolate).heel_strikes_s
-
-
-def toe_offs(
-    t_s: np.ndarray,
-    fz_n: np.ndarray,
-    threshold_n: float = GRF_CONTACT_N,
-    *,
-    min_phase_s: float = EVENT_MIN_PHASE_S,
-    interpolate: bool = False,
-) -> np.ndarray:
-    """Toe-off times, s (see `contact_events`)."""
-    return contact_events(t_s, fz_n, threshold_n, min_phase_s=min_phase_s, interpolate=interpolate).toe_offs_s

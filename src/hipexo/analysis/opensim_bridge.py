@@ -69,6 +69,21 @@ def _doubles(values: Sequence[float]):
     return arr
 
 
+def _trc_time_range(trc: Path) -> tuple[float, float]:
+    times = _osim().TimeSeriesTableVec3(str(trc)).getIndependentColumn()
+    return times[0], times[len(times) - 1]
+
+
+def _add_marker_tasks(task_set, weights: dict[str, float]) -> None:
+    osim = _osim()
+    for name, weight in weights.items():
+        task = osim.IKMarkerTask()
+        task.setName(name)
+        task.setWeight(float(weight))
+        task.setApply(True)
+        task_set.cloneAndAppend(task)
+
+
 def _load_model(model):
     osim = _osim()
     if isinstance(model, osim.Model):
@@ -130,10 +145,7 @@ def scale_model(
     output_model = Path(output_model).resolve()
     if not static_trc.exists():
         raise InputError(f"{static_trc}: no such marker file")
-    if time_range_s is None:
-        table = osim.TimeSeriesTableVec3(str(static_trc))
-        times = table.getIndependentColumn()
-        time_range_s = (times[0], times[len(times) - 1])
+    time_range_s = time_range_s or _trc_time_range(static_trc)
     tool = osim.ScaleTool()
     tool.setName(output_model.stem)
     tool.setSubjectMass(float(subject_mass_kg))
@@ -166,12 +178,7 @@ def scale_model(
     placer.setOutputModelFileName(str(output_model))
     markers = generic.getMarkerSet()
     weights = marker_weights or {markers.get(i).getName(): 1.0 for i in range(markers.getSize())}
-    for name, weight in weights.items():
-        task = osim.IKMarkerTask()
-        task.setName(name)
-        task.setWeight(float(weight))
-        task.setApply(True)
-        placer.getIKTaskSet().cloneAndAppend(task)
+    _add_marker_tasks(placer.getIKTaskSet(), weights)
     with _stdout_to_stderr():
         ok = tool.run()
     generic_path.unlink(missing_ok=True)
@@ -200,19 +207,11 @@ def inverse_kinematics(
     tool = osim.InverseKinematicsTool()
     tool.setModel(model_obj)
     tool.setMarkerDataFileName(str(trc))
-    if time_range_s is None:
-        table = osim.TimeSeriesTableVec3(str(trc))
-        times = table.getIndependentColumn()
-        time_range_s = (times[0], times[len(times) - 1])
-    tool.setStartTime(time_range_s[0])
-    tool.setEndTime(time_range_s[1])
+    start, end = time_range_s or _trc_time_range(trc)
+    tool.setStartTime(start)
+    tool.setEndTime(end)
     if marker_weights:
-        for name, weight in marker_weights.items():
-            task = osim.IKMarkerTask()
-            task.setName(name)
-            task.setWeight(float(weight))
-            task.setApply(True)
-            tool.getIKTaskSet().cloneAndAppend(task)
+        _add_marker_tasks(tool.getIKTaskSet(), marker_weights)
     tool.setOutputMotionFileName(str(output_mot))
     tool.set_report_errors(False)
     with _stdout_to_stderr():

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, jsonable, out_dir
 
 
 def _leg_table(path: Path, names: dict[str, str], degrees_to_rad: bool = False):
@@ -160,7 +160,5 @@ def biomech(
     })
     if trial.simulated:
         summary["label"] = SIMULATED_LABEL
-    from hipexo.commands.common import jsonable
-
     (folder / "summary.json").write_text(json.dumps(jsonable(summary), indent=1) + "\n")
     emit(summary, as_json, "hipexo biomech")
