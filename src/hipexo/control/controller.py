@@ -34,7 +34,7 @@ from hipexo.control.pid import pid_step
 from hipexo.control.profile import profile_torque
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def controller_tick(
     t_s, grf_n, force_n, angle_rad, sample_id, remote_stop, heartbeat_t_s, params, legs, shared, out
 ):

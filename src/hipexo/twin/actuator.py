@@ -75,7 +75,7 @@ def cable_force(x_m: float, theta_rad: float, act_params) -> float:
     return act_params[A_K_EFF] * max(0.0, stretch)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def actuator_step(v_cmd, act_params, act_state, delay_line) -> None:
     """Advance both motors by one tick under velocity commands `v_cmd` (2,), m/s."""
     delay = int(act_params[A_DELAY])
