@@ -49,6 +49,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("metabolic", "metabolic", "metabolic"),
     ("tune", "tune", "tune"),
     ("biomech", "biomech", "biomech"),
+    ("study", "study", "study"),
 ]
 
 

@@ -143,8 +143,8 @@ BEST_REDUCTION_VS_POWER_OFF = 0.091  # best condition 9.1 % below Power-Off [pap
 NO_EXO_BELOW_BEST = 0.048  # No-Exo 4.8 % below the best condition [paper §3.2]
 # Power-Off over No-Exo implied by the two numbers above: 1 / (0.952 x 0.909) - 1 = +15.6 %
 POWER_OFF_PENALTY = 1.0 / ((1.0 - NO_EXO_BELOW_BEST) * (1.0 - BEST_REDUCTION_VS_POWER_OFF)) - 1.0
-PARTICIPANT_INTERCEPT_SD_PCT = 8.0  # random intercept of the change vs Power-Off [choice]
-TRIAL_NOISE_SD_PCT = 5.0  # trial-to-trial day noise of steady metabolic power [choice]
+PARTICIPANT_INTERCEPT_SD_PCT = 10.0  # random intercept of the change vs Power-Off [choice]
+TRIAL_NOISE_SD_PCT = 3.0  # trial-to-trial noise of the steady metabolic power [choice]
 # with breath noise these give ~12 % SD of the change in a condition (paper: 9.1 +- 12.5 %)
 BELT_SPEED_M_PER_S = 1.25  # treadmill speed of the normative walker [choice, Winter 1991]
 FORE_AFT_PEAK_BW = 0.20  # braking/propulsive GRF peaks, fraction of body weight [Winter 1991]

@@ -8,6 +8,13 @@ removed while that p exceeds alpha (0.05). The intercept is a candidate like any
 *(choice)*: the paper's metabolic model keeps only ``Mag:Tim``, so its intercept was removed.
 At least one term always remains. The final model is refitted by REML and reported with
 t-tests (see `hipexo.stats.mixed`).
+
+Hierarchy *(choice, default)*: the terms form a polynomial in timing scaled by magnitude, and
+a lower power of timing is not a candidate while a higher one is in the model (``Mag:Tim`` is
+protected by ``Mag:Tim2``; the marginality principle, Nelder 1977, Peixoto 1987). Without it,
+Mag x Tim and Mag x Tim^2 (correlation 0.99 over 21-49 %) split one effect between them and
+which one survives is a coin toss of the noise. ``hierarchy={}`` gives the plain elimination
+(the paper's preload model, Mag x Tim^2 without Mag x Tim, needs it).
 """
 
 from __future__ import annotations
@@ -20,6 +27,8 @@ from scipy import stats
 from hipexo.stats.mixed import FULL_TERMS, MixedFit, fit_mixed
 
 ALPHA = 0.05  # significance threshold [paper §2.5]
+#: term -> the higher-order term that keeps it in the model while present
+TIMING_HIERARCHY: dict[str, str] = {"Mag:Tim": "Mag:Tim2"}
 
 
 @dataclass(frozen=True)
@@ -73,8 +82,11 @@ def backward_eliminate(
     response: str = "y",
     group: str = "participant",
     alpha: float = ALPHA,
+    hierarchy: dict[str, str] | None = None,
 ) -> StepwiseResult:
     """Drop the least significant term while its LR p > `alpha`; REML refit of the rest.
+
+    `hierarchy` maps a term to the term that protects it (default `TIMING_HIERARCHY`).
 
     Examples
     --------
@@ -86,6 +98,7 @@ def backward_eliminate(
     >>> backward_eliminate(d, ("A", "B", "(Intercept)")).final.terms
     ('A',)
     """
+    protect = TIMING_HIERARCHY if hierarchy is None else hierarchy
     current = tuple(terms)
     steps: list[EliminationStep] = []
     dropped: list[str] = []
@@ -94,7 +107,8 @@ def backward_eliminate(
         step += 1
         full = fit_mixed(data, current, response=response, group=group, reml=False)
         tests = []
-        for term in current:
+        candidates = [t for t in current if protect.get(t) not in current]
+        for term in candidates:
             reduced_terms = tuple(t for t in current if t != term)
             reduced = fit_mixed(data, reduced_terms, response=response, group=group, reml=False)
             lr, p = lr_test(full, reduced)

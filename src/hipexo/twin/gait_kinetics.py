@@ -3,16 +3,17 @@
 `hipexo.twin.walking.generate_walking` gives hip angles, vertical belt GRFs and heel strikes.
 This module adds, for the same samples:
 
-**Fore-aft GRF.** The GRF of a stance leg points roughly from the centre of pressure to the
-centre of mass (inverted pendulum): braking while the foot is ahead of the COM, propulsion once
-it is behind. With stance fraction s in [0, 1) of one contact,
+**Fore-aft GRF.** Braking while the foot is ahead of the centre of mass, propulsion once it
+is behind, concentrated in the double-support phases (Winter 1991: braking peak ~0.2 body
+weight at ~13 % of stance, near zero through mid-stance, zero crossing at ~50 %, propulsive
+peak ~0.2 body weight at ~86 %). With stance fraction s in [0, 1) of one contact, a normative
+shape f(s) (monotone cubic through those points) and body weight W,
 
-    F_ap(s) = k F_v(s) (s - s_c),    s_c = sum F_v s / sum F_v over that contact,
+    F_ap(s) = A W (f(s) - c F_v(s) / W),    c = sum f / sum (F_v / W) over that contact,
 
 so every contact's fore-aft impulse is exactly zero (steady speed on the belt: the COM
-velocity is periodic) and the force follows the vertical GRF's double hump. k is set so that
-the normative vertical shape gives braking and propulsive peaks of 0.20 body weight
-(Winter 1991).
+velocity is periodic) whatever the stance duration; A = 0.20. The individual limb method
+then finds its four bursts (collision, rebound, preload, push-off) in every stride.
 
 **Mediolateral GRF.** Medial, proportional to the vertical force: F_z = -c F_v on the right
 belt, +c F_v on the left (OpenSim ground frame: x forward, y up, z to the right), c = 0.05.
@@ -39,7 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from hipexo.config.defaults import (
     BELT_SPEED_M_PER_S,
@@ -49,7 +50,6 @@ from hipexo.config.defaults import (
     MEDIOLATERAL_GRF_FRACTION,
     STEP_WIDTH_M,
 )
-from hipexo.twin.walking import grf_shape
 
 # Normative hip moment, Nm/kg, extension positive, at stride % [after Winter 1991].
 _MOMENT_PCT = np.array([0.0, 5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 95.0, 100.0])
@@ -58,9 +58,11 @@ _MOMENT_NM_PER_KG = np.array(
 )
 _MOMENT = CubicSpline(_MOMENT_PCT / 100.0, _MOMENT_NM_PER_KG, bc_type="periodic")
 
-_S = np.linspace(0.0, 1.0, 4001)
-#: k of F_ap = k F_v (s - s_c) giving FORE_AFT_PEAK_BW on the normative vertical shape
-FORE_AFT_GAIN = FORE_AFT_PEAK_BW / float(np.max(np.abs(grf_shape(_S) * (_S - 0.5))))
+# Normative fore-aft GRF over stance, fraction of its peak [after Winter 1991].
+_FORE_AFT = PchipInterpolator(
+    [0.0, 0.05, 0.13, 0.25, 0.40, 0.50, 0.60, 0.75, 0.86, 0.95, 1.0],
+    [0.0, -0.6, -1.0, -0.30, -0.05, 0.0, 0.05, 0.35, 1.0, 0.6, 0.0],
+)
 
 
 def hip_moment_nm_per_kg(stride_fraction: np.ndarray) -> np.ndarray:
@@ -109,7 +111,7 @@ def belt_kinetics(
     *,
     belt_speed_m_per_s: float = BELT_SPEED_M_PER_S,
     mediolateral_fraction: float = MEDIOLATERAL_GRF_FRACTION,
-    fore_aft_gain: float = FORE_AFT_GAIN,
+    fore_aft_peak_bw: float = FORE_AFT_PEAK_BW,
 ) -> BeltKinetics:
     """Fore-aft and mediolateral GRF and COP consistent with the vertical GRF (module doc).
 
@@ -151,12 +153,13 @@ def belt_kinetics(
         dur[cut] = typical
         dur[0] = 1.0
         s = np.where(on, (t - t_on[ids]) / dur[ids], 0.0)
-        w = np.where(on, np.clip(f, 0.0, None), 0.0)
-        sc = np.bincount(ids, weights=w * s, minlength=n_c + 1) / np.maximum(
+        w = np.where(on, np.clip(f, 0.0, None), 0.0) / weight_n
+        shape = np.where(on, _FORE_AFT(np.clip(s, 0.0, 1.0)), 0.0)
+        c = np.bincount(ids, weights=shape, minlength=n_c + 1) / np.maximum(
             np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
-        sc[cut] = float(np.median(sc[whole])) if whole.any() else 0.5
-        fx[:, j] = np.where(on, fore_aft_gain * w * (s - sc[ids]), 0.0)
-        fz[:, j] = np.where(on, -side * mediolateral_fraction * w, 0.0)
+        c[cut] = 0.0  # a contact cut by the record's edge: its impulse is unknown anyway
+        fx[:, j] = np.where(on, fore_aft_peak_bw * weight_n * (shape - c[ids] * w), 0.0)
+        fz[:, j] = np.where(on, -side * mediolateral_fraction * weight_n * w, 0.0)
         stance_s = dur[ids]
         x_hs = 0.5 * (belt_speed_m_per_s * stance_s - FOOT_LENGTH_M)
         cx[:, j] = np.where(on, x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s, 0.0)

@@ -1,0 +1,211 @@
+"""Figures like the paper's 3, 5 and 6, as PNG and SVG (matplotlib, Agg backend).
+
+- fig3_profiles: desired extension-torque profiles of the ten conditions (Nm/kg over the
+  stride) and the delivered (stride-averaged actual) torque, mean over participants.
+- fig5_metabolic: metabolic change vs Power-Off (%) of each condition, colour-coded at its
+  end timing and magnitude, with the contour lines of the fitted mixed model.
+- fig6_biomechanics: (a) biological hip moment over the stride, low and high magnitude,
+  (b) its mean positive value vs end timing with the fitted model, (c) leg power (individual
+  limb method), (d) preload and (e) push-off work rates vs end timing with the fitted models.
+
+Titles carry "SIMULATED" when the data come from the twin.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hipexo.study.protocol import NO_EXO, POWER_OFF, conditions_table
+
+PCT = np.linspace(0.0, 100.0, 101)
+
+
+def _tag(simulated: bool) -> str:
+    return " (SIMULATED)" if simulated else ""
+
+
+def _colours(levels):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    return {lv: cmap(i / max(len(levels) - 1, 1)) for i, lv in enumerate(levels)}
+
+
+def _predict(model: dict, mag: np.ndarray, tim: np.ndarray) -> np.ndarray:
+    from hipexo.stats.mixed import term_column
+
+    grid = pd.DataFrame({"Mag": np.ravel(mag), "Tim": np.ravel(tim)})
+    y = sum(model["coefficients"][t] * term_column(grid, t) for t in model["terms"])
+    return np.asarray(y).reshape(np.shape(mag))
+
+
+def _equation(model: dict, unit: str) -> str:
+    parts = []
+    for t in model["terms"]:
+        c = model["coefficients"][t]
+        name = "" if t == "(Intercept)" else " " + t.replace(":", " x ").replace("Tim2", "Tim^2")
+        parts.append(f"{c:+.3g}{name}")
+    return f"y ({unit}) = " + " ".join(parts)
+
+
+def _save(fig, folder: Path, name: str) -> list[Path]:
+    paths = [folder / f"{name}.png", folder / f"{name}.svg"]
+    fig.savefig(paths[0], dpi=110)
+    fig.savefig(paths[1])
+    return paths
+
+
+def fig3_profiles(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, simulated: bool):
+    import matplotlib.pyplot as plt
+
+    from hipexo.control.profile import profile_torque
+
+    conds = conditions_table().query("kind == 'powered'")
+    col = _colours(sorted(conds.end_timing_pct.unique()))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    exo = curves[curves.curve == "exo_torque_nm_per_kg"]
+    for _, c in conds.iterrows():
+        style = "-" if c.magnitude_nm_per_kg > 0.09 else "--"
+        label = f"end {c.end_timing_pct:g} %, {c.magnitude_nm_per_kg:g} Nm/kg"
+        des = [profile_torque(s, c.onset_pct, c.peak_pct, c.end_timing_pct, c.magnitude_nm_per_kg)
+               for s in PCT]
+        axes[0].plot(PCT, des, style, color=col[c.end_timing_pct], label=label)
+        got = exo[exo.condition == c.condition].groupby("stride_pct").value.mean()
+        if len(got):
+            axes[1].plot(got.index, got.values, style, color=col[c.end_timing_pct])
+    axes[0].set_title("desired profiles (onset 90 %, peak 17 %)")
+    axes[1].set_title("delivered: stride-averaged actual torque" + _tag(simulated))
+    for ax in axes:
+        ax.set_xlabel("stride (% from heel strike)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("extension torque (Nm/kg)")
+    axes[0].legend(fontsize=7, ncol=2)
+    fig.suptitle("Fig. 3 - actuation profiles of the ten conditions" + _tag(simulated))
+    fig.tight_layout()
+    return fig, "fig3_profiles"
+
+
+def fig5_metabolic(folder: Path, trials: pd.DataFrame, model: dict, simulated: bool):
+    import matplotlib.pyplot as plt
+
+    powered = trials[trials.kind == "powered"]
+    if model["predictors"] == "delivered":
+        pts = powered.groupby("condition")[["delivered_end_timing_pct",
+                                            "delivered_magnitude_nm_per_kg"]].mean()
+        pts.columns = ["Tim", "Mag"]
+    else:
+        pts = powered.groupby("condition")[["end_timing_pct", "magnitude_nm_per_kg"]].first()
+        pts.columns = ["Tim", "Mag"]
+    pts["change"] = powered.groupby("condition").metabolic_change_pct.mean()
+    fig, ax = plt.subplots(figsize=(7, 5))
+    tim, mag = np.meshgrid(np.linspace(15, 55, 81), np.linspace(0.0, 0.14, 71))
+    z = _predict(model, mag, tim)
+    lim = max(np.nanmax(np.abs(pts.change)), 1.0)
+    cs = ax.contour(tim, mag, z, levels=10, cmap="coolwarm_r", vmin=-lim, vmax=lim)
+    ax.clabel(cs, fmt="%.1f %%", fontsize=7)
+    sc = ax.scatter(pts.Tim, pts.Mag, c=pts.change, cmap="coolwarm_r", vmin=-lim, vmax=lim, s=160,
+                    edgecolor="k", zorder=3)
+    for _, r in pts.iterrows():
+        ax.annotate(f"{r.change:.1f}", (r.Tim, r.Mag), textcoords="offset points", xytext=(0, 11),
+                    ha="center", fontsize=7)
+    fig.colorbar(sc, label="change in metabolic rate vs Power-Off (%)")
+    ax.set_xlabel(f"end timing ({model['predictors']}, % stride)")
+    ax.set_ylabel(f"peak magnitude ({model['predictors']}, Nm/kg)")
+    ax.set_title("Fig. 5 - metabolic change; contours: " + _equation(model, "%") + _tag(simulated),
+                 fontsize=9)
+    fig.tight_layout()
+    return fig, "fig5_metabolic"
+
+
+def _vs_timing(ax, trials, column, model, unit, title):
+    powered = trials[trials.kind == "powered"]
+    grp = powered.groupby(["magnitude_nm_per_kg", "end_timing_pct"])[column]
+    mean, se = grp.mean(), grp.sem()
+    tim = np.linspace(18, 52, 50)
+    for mag, style in zip(sorted(powered.magnitude_nm_per_kg.unique()), ("o--", "s-"), strict=False):
+        m, s = mean.loc[mag], se.loc[mag]
+        ax.errorbar(m.index, m.values, yerr=s.values, fmt=style, capsize=3, label=f"{mag:g} Nm/kg")
+        if model is not None and model["predictors"] == "desired":
+            ax.plot(tim, _predict(model, np.full_like(tim, mag), tim), ":", color="k", lw=1)
+    for ref, ls in ((POWER_OFF, "-."), (NO_EXO, ":")):
+        v = trials[trials.condition == ref][column].mean()
+        if np.isfinite(v):
+            ax.axhline(v, ls=ls, color="grey", lw=1, label=ref)
+    ax.set_xlabel("desired end timing (% stride)")
+    ax.set_ylabel(f"{title} ({unit})")
+    if model is not None:
+        ax.set_title(_equation(model, unit), fontsize=7)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+
+
+def fig6_biomechanics(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, models: dict,
+                      simulated: bool):
+    import matplotlib.pyplot as plt
+
+    conds = conditions_table().set_index("condition")
+    col = _colours(sorted(conds.end_timing_pct.dropna().unique()))
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
+    mean_curves = curves.groupby(["curve", "condition", "stride_pct"]).value.mean()
+    for mag, ax in ((0.06, axes[0, 0]), (0.12, axes[0, 1])):
+        for cond, c in conds.iterrows():
+            if c.kind == "powered" and not np.isclose(c.magnitude_nm_per_kg, mag):
+                continue
+            try:
+                y = mean_curves.loc[("hip_bio_moment_nm_per_kg", cond)]
+            except KeyError:
+                continue
+            color = col.get(c.end_timing_pct, "k") if c.kind == "powered" else "grey"
+            ls = "-" if c.kind == "powered" else ("-." if cond == POWER_OFF else ":")
+            ax.plot(y.index, y.values, ls, color=color, label=cond)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"(a) biological hip moment, {mag:g} Nm/kg")
+        ax.set_xlabel("stride (%)")
+        ax.set_ylabel("extension moment (Nm/kg)")
+        ax.legend(fontsize=6)
+    _vs_timing(axes[0, 2], trials, "hip_bio_moment_mean_nm_per_kg", models.get("hip_moment"),
+               "Nm/kg", "(b) mean positive biological hip moment")
+    ax = axes[1, 0]
+    for cond, c in conds.iterrows():
+        try:
+            y = mean_curves.loc[("leg_power_w_per_kg", cond)]
+        except KeyError:
+            continue
+        color = col.get(c.end_timing_pct, "grey") if c.kind == "powered" else "grey"
+        ls = "-" if c.magnitude_nm_per_kg > 0.09 else ("--" if c.kind == "powered" else ":")
+        ax.plot(y.index, y.values, ls, color=color, lw=1, label=cond)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_title("(c) leg power (individual limb method)")
+    ax.set_xlabel("stride (%)")
+    ax.set_ylabel("power (W/kg)")
+    ax.legend(fontsize=6, ncol=2)
+    _vs_timing(axes[1, 1], trials, "preload_w_per_kg", models.get("preload"), "W/kg",
+               "(d) preload work rate")
+    _vs_timing(axes[1, 2], trials, "push_off_w_per_kg", models.get("push_off"), "W/kg",
+               "(e) push-off work rate")
+    fig.suptitle("Fig. 6 - biomechanics" + _tag(simulated))
+    fig.tight_layout()
+    return fig, "fig6_biomechanics"
+
+
+def make_figures(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, models: dict,
+                 simulated: bool) -> list[Path]:
+    """Write the three figures; returns the PNG and SVG paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    for make in (lambda: fig3_profiles(folder, trials, curves, simulated),
+                 lambda: fig5_metabolic(folder, trials, models["metabolic"], simulated),
+                 lambda: fig6_biomechanics(folder, trials, curves, models, simulated)):
+        fig, name = make()
+        paths += _save(fig, folder, name)
+        plt.close(fig)
+    return paths

@@ -1,0 +1,182 @@
+"""Running one trial of a virtual participant, and the session's breath-by-breath record.
+
+`simulate_trial` runs the controller on the twin at 1 kHz for the condition's whole duration
+(`hipexo.twin.trial.run_trial`; No-Exo trials are walking only, without the exoskeleton's
+mass), adds the 3-D belt GRF and the total hip moment (`hipexo.twin.gait_kinetics`), and
+writes the trial's recordings in the study layout (`hipexo.study.layout`) for the final
+`BIOMECH_WINDOW_S` (30 s, at most half the trial): GRF .mot, moments .sto, the exoskeleton
+log. What the twin delivered (end timing and peak magnitude of the stride-averaged actual
+torque, biological hip work rates) goes to ``trial.json``, written last: a trial with a
+``trial.json`` is finished, so an interrupted study resumes after it.
+
+Power-Off runs the controller at zero magnitude (the motor keeps the cable at its pretension
+and offsets the flexion springs, a transparent mode); *(choice: a motor that is switched off
+would hold the cable and resist hip flexion)*.
+
+`session_breaths` then writes each participant's breath files: one continuous record of the
+whole session (standing rest, warm-up, rests, blocks; first-order kinetics across every
+transition) from the response model's steady states, cut into one file per trial.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from hipexo.config.defaults import (
+    BIOMECH_WINDOW_S,
+    COHORT_HEIGHT_M,
+    END_PCT,
+    STRIDE_TIME_S,
+)
+from hipexo.study import layout as L
+from hipexo.study.protocol import REST
+from hipexo.twin.participants import (
+    Delivered,
+    VirtualParticipant,
+    gross_w,
+    hip_work_rates_w,
+    steady_net_w_per_kg,
+)
+
+MOMENT_RATE_HZ = 200.0  # inverse dynamics at a motion-capture rate [choice]
+SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
+
+
+def trial_seed(seed: int, participant_index: int, condition_index: int) -> int:
+    """Seed of one trial, independent of the order trials run in."""
+    ss = np.random.SeedSequence([int(seed), int(participant_index), int(condition_index), 0x7B1A1])
+    return int(ss.generate_state(1)[0] & 0x7FFFFFFF)
+
+
+def biomech_window_s(duration_s: float) -> float:
+    return min(BIOMECH_WINDOW_S, 0.5 * duration_s)
+
+
+def simulate_trial(task: dict) -> dict:
+    """Run one trial and write its recordings; returns the trial.json content.
+
+    task: root (study folder), participant (VirtualParticipant fields), condition, kind,
+    end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
+    """
+    from hipexo.control.config import ControllerConfig, ProfileParams
+    from hipexo.runtime.logfile import write_log
+    from hipexo.twin.config import TwinConfig
+    from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
+    from hipexo.twin.trial import run_trial
+    from hipexo.twin.walking import generate_walking
+
+    t0 = time.perf_counter()
+    p = VirtualParticipant(**task["participant"])
+    kind, duration, seed = task["kind"], float(task["duration_s"]), int(task["seed"])
+    folder = L.trial_dir(task["root"], p.participant, task["condition"])
+    folder.mkdir(parents=True, exist_ok=True)
+    # Taller walkers take longer strides at the same belt speed [choice: ~sqrt(height)].
+    stride_s = STRIDE_TIME_S * float(np.sqrt(p.height_m / COHORT_HEIGHT_M[0]))
+    twin = TwinConfig(stride_time_s=stride_s, **({"exo_mass_kg": 0.0} if kind == "no_exo" else {}))
+    metrics: dict = {}
+    if kind == "no_exo":
+        w = generate_walking(duration, p.body_mass_kg, seed, twin)
+        t, angle, grf, hs = w.t_s, w.hip_angle_rad, w.grf_vertical_n, w.heel_strikes_s
+        signals = None
+    else:
+        if kind == "powered":
+            prof = ProfileParams(onset_pct=task["onset_pct"], peak_pct=task["peak_pct"],
+                                 end_pct=task["end_timing_pct"],
+                                 magnitude_nm_per_kg=task["magnitude_nm_per_kg"])
+        else:
+            prof = ProfileParams(end_pct=END_PCT, magnitude_nm_per_kg=0.0)
+        r = run_trial(ControllerConfig(profile=prof, body_mass_kg=p.body_mass_kg), twin,
+                      duration, seed)
+        signals, hs, metrics = r.signals, r.heel_strikes_s, r.metrics
+        t = signals["t_s"]
+        angle = np.column_stack([signals["hip_angle_rad_r"], signals["hip_angle_rad_l"]])
+        grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
+    t_sim = time.perf_counter() - t0
+    kin = belt_kinetics(t, grf)
+    total_ext = total_hip_moment_nm(t, hs, p.body_mass_kg)
+    i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
+    win = slice(i0, None)
+    force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
+                                   kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
+    cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
+           for j, leg in enumerate("rl")}
+    L.write_grf(folder / L.GRF_FILE, t[win], force, cop, simulated=True)
+    every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
+    L.write_moments(folder / L.MOMENTS_FILE, t[win][::every], -total_ext[win][::every],
+                    simulated=True)
+    exo_torque = np.zeros_like(total_ext)
+    if signals is not None:
+        write_log(folder / L.EXO_FILES[0], {k: v[win] for k, v in signals.items()},
+                  simulated=True, config={"participant": p.participant,
+                                          "condition": task["condition"]})
+        exo_torque = np.column_stack([signals["actual_torque_nm_r"], signals["actual_torque_nm_l"]])
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext[win], exo_torque[win])
+    info = {
+        "participant": p.participant, "condition": task["condition"], "kind": kind,
+        "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
+        "biomech_window_s": biomech_window_s(duration), "stride_time_s": stride_s,
+        "twin": {
+            "delivered_end_timing_pct": metrics.get("actual_end_timing_pct", float("nan")),
+            "delivered_magnitude_nm_per_kg": metrics.get("actual_peak_magnitude_nm_per_kg", 0.0),
+            "within_stride_rmse_nm": metrics.get("within_stride_rmse_nm", float("nan")),
+            "between_stride_rmse_nm": metrics.get("between_stride_rmse_nm", float("nan")),
+            "fuse_trips": metrics.get("fuse_trips", 0),
+            "hip_positive_w": pos, "hip_negative_w": neg,
+            "hip_positive_unassisted_w": pos0, "hip_negative_unassisted_w": neg0,
+            "simulate_s": t_sim, "total_s": time.perf_counter() - t0,
+        },
+    }
+    L.write_json_atomic(folder / L.TRIAL_FILE, info)
+    return info
+
+
+def delivered_from(info: dict) -> Delivered:
+    tw = info["twin"]
+    powered = info["kind"] == "powered"
+    return Delivered(
+        kind=info["kind"],
+        end_timing_pct=float(tw["delivered_end_timing_pct"]) if powered else float("nan"),
+        magnitude_nm_per_kg=float(tw["delivered_magnitude_nm_per_kg"]) if powered else 0.0,
+        hip_positive_w=tw["hip_positive_w"], hip_negative_w=tw["hip_negative_w"],
+        hip_positive_unassisted_w=tw["hip_positive_unassisted_w"],
+        hip_negative_unassisted_w=tw["hip_negative_unassisted_w"],
+    )
+
+
+def session_breaths(
+    root, p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict], model: str,
+    seed: int,
+) -> dict[str, float]:
+    """Write the participant's breath files; returns the true steady net W/kg per condition."""
+    from hipexo.twin.breath import simulate_breaths, write_breath_csv
+
+    rest_w = gross_w(p, 0.0)
+    po_net = steady_net_w_per_kg(model, p, Delivered("power_off"), np.random.default_rng(0),
+                                 trial_noise_sd_pct=0.0)
+    levels: dict[str, float] = {}
+    segments = []
+    conditions = list(schedule.condition)
+    for _, row in schedule.iterrows():
+        if row.phase in ("standing_rest", "rest"):
+            level = rest_w
+        elif row.phase == "warm_up":
+            # not measured; walking at about the Power-Off level [choice]
+            level = gross_w(p, po_net if row.condition != "No-Exo" else p.net_walking_w_per_kg)
+        else:
+            rng = np.random.default_rng([int(seed), p.index, conditions.index(row.condition), 0xE7])
+            net = steady_net_w_per_kg(model, p, delivered_from(infos[row.condition]), rng)
+            levels[row.condition] = net
+            level = gross_w(p, net)
+        segments.append((row.start_s, row.start_s + row.duration_s, level))
+    df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
+                          initial_power_w=rest_w)
+    for _, row in schedule[schedule.measured].iterrows():
+        name = REST if row.phase == "standing_rest" else row.condition
+        sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
+        part = df[sel].copy()
+        part.attrs = dict(df.attrs)
+        write_breath_csv(part, L.trial_dir(root, p.participant, name) / L.BREATH_FILE)
+    return levels
