@@ -180,11 +180,12 @@ def simulate(
     png = plot_torque(result, folder / "torque.png", title)
     summary = {k: v for k, v in result.metrics.items() if k != "legs"}
     summary["legs"] = result.metrics["legs"]
-    if inject is not None:
+    if inject is not None or result.faults:
         summary["faults"] = result.faults
     summary.update(simulated=True, label=SIMULATED_LABEL, log=log, plot=png)
     (folder / "metrics.json").write_text(json.dumps(_plain(summary), indent=1) + "\n")
-    emit(summary, as_json, f"hipexo simulate ({SIMULATED_LABEL})")
+    shown = summary if as_json else {k: v for k, v in summary.items() if k != "legs"}
+    emit(shown, as_json, f"hipexo simulate ({SIMULATED_LABEL})")
 
 
 def _plain(obj):

@@ -193,6 +193,8 @@ class Controller:
         grf = np.asarray(grf_vertical_n, dtype=np.float64)
         force = np.asarray(cable_force_n, dtype=np.float64)
         angle = np.asarray(hip_angle_rad, dtype=np.float64)
+        if grf.shape != (2,) or force.shape != (2,) or angle.shape != (2,):
+            raise ValueError("grf, cable force and hip angle must each be (right, left) pairs")
         controller_tick(
             float(t_s), grf, force, angle, int(sample_id), bool(remote_stop),
             float(heartbeat_t_s), self.params, self.legs, self.shared, self.out,

@@ -50,6 +50,22 @@ FAULT_REASONS = {
     SENSOR_ANGLE: "hip angle not finite",
 }
 
+#: Short name of every code (JSON, logs).
+FAULT_NAMES = {
+    NONE: "none",
+    FORCE_MEASURED: "force-measured",
+    FORCE_COMMANDED: "force-commanded",
+    SENSOR_NAN: "sensor-nan",
+    SENSOR_RANGE: "sensor-range",
+    SENSOR_STALE: "sensor-stale",
+    REMOTE_STOP: "remote-stop",
+    HEARTBEAT_LOSS: "heartbeat-loss",
+    NO_HEEL_STRIKE: "no-heel-strike",
+    OTHER_LEG: "other-leg",
+    CLOCK: "clock",
+    SENSOR_ANGLE: "hip-angle",
+}
+
 #: Codes that count as a software-fuse trip.
 FUSE_CODES = (FORCE_MEASURED, FORCE_COMMANDED)
 

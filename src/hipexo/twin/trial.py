@@ -143,7 +143,8 @@ def _fault_events(t, rec) -> list[dict]:
         hit = np.nonzero(codes != 0)[0]
         if hit.size:
             code = int(codes[hit[0]])
-            events.append({"leg": leg, "code": code, "reason": safety.FAULT_REASONS.get(code, ""),
+            events.append({"kind": safety.FAULT_NAMES.get(code, str(code)), "leg": leg,
+                           "code": code, "reason": safety.FAULT_REASONS.get(code, ""),
                            "t_s": float(t[hit[0]])})
     return events
 
