@@ -138,7 +138,7 @@ def simulate(
     kp: float = typer.Option(None, "--kp", help="Proportional gain, device units [default: 95]."),
     ki: float = typer.Option(None, "--ki", help="Integral gain, device units [default: 0]."),
     kd: float = typer.Option(None, "--kd", help="Derivative gain, device units [default: 0]."),
-    duration: float = typer.Option(None, "--duration", help="Simulated walking, s [default: 60]."),
+    duration: float = typer.Option(None, "--duration", help="Simulated walking, 1-600 s [default: 60]."),
     seed: int = typer.Option(None, "--seed", help="Random seed [default: 0]."),
     config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
     inject: str = typer.Option(
@@ -160,8 +160,9 @@ def simulate(
     cc, tc = build_configs(file_cfg, flags, where)
     duration_s = duration if duration is not None else file_cfg.get("duration_s", 60.0)
     seed_n = seed if seed is not None else file_cfg.get("seed", 0)
-    if not isinstance(duration_s, int | float) or not 1.0 <= float(duration_s) <= 3600.0:
-        raise InputError(f"--duration must be 1-3600 s, got {duration_s}")
+    # every 1 kHz signal is kept in memory (~0.6 MB per simulated second at peak)
+    if not isinstance(duration_s, int | float) or not 1.0 <= float(duration_s) <= 600.0:
+        raise InputError(f"--duration must be 1-600 s, got {duration_s}")
     if not isinstance(seed_n, int) or seed_n < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed_n}")
     check_kind(inject)
