@@ -16,9 +16,8 @@ import numpy as np
 import typer
 
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.config import defaults as D
 from hipexo.errors import InputError
-
-FLAG_HELP = "[default: the paper's optimised device / condition]"
 
 
 def _one_line(exc: Exception, where: str) -> InputError:
@@ -129,15 +128,15 @@ def plot_torque(result, path: Path, title: str = "") -> Path:
 
 
 def simulate(
-    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride {FLAG_HELP}."),
-    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg {FLAG_HELP}."),
-    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride {FLAG_HELP}."),
-    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride {FLAG_HELP}."),
-    mass: float = typer.Option(None, "--mass", help="Body mass, kg [default: 65.3]."),
-    stiffness: float = typer.Option(None, "--stiffness", help="Series spring, N/m [default: 4438]."),
-    kp: float = typer.Option(None, "--kp", help="Proportional gain, device units [default: 95]."),
-    ki: float = typer.Option(None, "--ki", help="Integral gain, device units [default: 0]."),
-    kd: float = typer.Option(None, "--kd", help="Derivative gain, device units [default: 0]."),
+    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride [default: {D.END_PCT:g}]."),
+    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg [default: {D.MAGNITUDE_NM_PER_KG:g}]."),
+    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride [default: {D.ONSET_PCT:g}]."),
+    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride [default: {D.PEAK_PCT:g}]."),
+    mass: float = typer.Option(None, "--mass", help=f"Body mass, kg [default: {D.BODY_MASS_KG:g}]."),
+    stiffness: float = typer.Option(None, "--stiffness", help=f"Series spring, N/m [default: {D.SPRING_STIFFNESS_N_PER_M:g}]."),
+    kp: float = typer.Option(None, "--kp", help=f"Proportional gain, device units [default: {D.KP:g}]."),
+    ki: float = typer.Option(None, "--ki", help=f"Integral gain, device units [default: {D.KI:g}]."),
+    kd: float = typer.Option(None, "--kd", help=f"Derivative gain, device units [default: {D.KD:g}]."),
     duration: float = typer.Option(None, "--duration", help="Simulated walking, 1-600 s [default: 60]."),
     seed: int = typer.Option(None, "--seed", help="Random seed [default: 0]."),
     config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
@@ -149,7 +148,10 @@ def simulate(
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:
-    """Run the controller on the digital twin for one condition: tracking metrics, log, plot."""
+    """Run the controller on the digital twin for one condition: tracking metrics, log, plot.
+
+    Defaults are the paper's optimised device and best condition. Flags override --config.
+    """
     from hipexo.twin.faults import check_kind
     from hipexo.twin.trial import run_trial
 
