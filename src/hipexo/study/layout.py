@@ -58,23 +58,31 @@ def trial_dir(root: Path, participant: str, condition: str) -> Path:
 
 
 def write_json_atomic(path: Path, obj: dict) -> Path:
-    """Write JSON through a temporary file and a rename: a killed writer leaves no half file."""
+    """Write standard JSON (NaN -> null) through a temporary file and a rename: a killed
+    writer leaves no half-written file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=1, default=_json_default))
+    tmp.write_text(json.dumps(plain(obj), indent=1, allow_nan=False))
     tmp.replace(path)
     return path
 
 
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
+def plain(o):
+    """`o` with numpy values, paths and tuples made plain JSON; non-finite floats -> None."""
+    if isinstance(o, dict):
+        return {str(k): plain(v) for k, v in o.items()}
+    if isinstance(o, list | tuple | np.ndarray):
+        return [plain(v) for v in (o.tolist() if isinstance(o, np.ndarray) else o)]
+    if isinstance(o, np.bool_ | bool):
+        return bool(o)
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, float | np.floating):
+        return float(o) if np.isfinite(o) else None
     if isinstance(o, Path):
         return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+    return o
 
 
 def read_json(path: Path) -> dict:

@@ -99,6 +99,21 @@ def trial_task(task: dict) -> dict:
     return out
 
 
+def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
+    """Fail fast, with one line, when a tcp:// scheduler does not answer."""
+    import socket
+    from urllib.parse import urlparse
+
+    url = urlparse(address if "://" in address else f"tcp://{address}")
+    if url.scheme not in ("tcp", "tls"):
+        return  # inproc:// and others: let dask decide
+    try:
+        with socket.create_connection((url.hostname, url.port or 8786), timeout=timeout_s):
+            pass
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address} ({exc})") from None
+
+
 def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
     """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar."""
     from rich.console import Console
@@ -117,6 +132,7 @@ def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
                 from dask.distributed import Client, as_completed
             except ImportError as exc:  # pragma: no cover - dask is a dependency
                 raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
+            _check_reachable(opts.scheduler)
             try:
                 client = Client(opts.scheduler, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
@@ -234,14 +250,17 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     t0 = time.perf_counter()
     label = "trials (twin + biomechanics)" if cohort else "trials (biomechanics)"
     for res in _run_tasks(todo, opts, label):
-        done[(res["participant"], res["condition"])] = res
+        # what the task stored, so a fresh and a resumed study see the very same values
+        stored = L.read_json(_cache_path(out, res["participant"], res["condition"]))
+        done[(res["participant"], res["condition"])] = stored
         for k, v in res["timing"].items():
             timing.worker_s[k] = timing.worker_s.get(k, 0.0) + v
     timing.add("trials", time.perf_counter() - t0)
     return done
 
 
-def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str, seed: int) -> dict:
+def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str, seed: int,
+                          time_scale: float = 1.0) -> dict:
     """Session breath files of every participant from the finished trials' trial.json."""
     from hipexo.study.virtual import session_breaths
 
@@ -251,7 +270,7 @@ def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str
         trials = sched[(sched.phase == "block") & sched.measured]
         infos = {c: L.read_json(L.trial_dir(root, p.participant, c) / L.TRIAL_FILE)
                  for c in trials.condition}
-        for c, level in session_breaths(root, p, sched, infos, model, seed).items():
+        for c, level in session_breaths(root, p, sched, infos, model, seed, time_scale).items():
             truth[(p.participant, c)] = level
     return truth
 
@@ -303,7 +322,8 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
         timing.add("prepare", time.perf_counter() - t0)
         biomech = run_trials(root, out, schedule, participants, info, opts, timing, cohort)
         t0 = time.perf_counter()
-        truth = write_virtual_breaths(root, cohort, schedule, opts.model, opts.seed)
+        truth = write_virtual_breaths(root, cohort, schedule, opts.model, opts.seed,
+                                      opts.time_scale)
         timing.add("breaths", time.perf_counter() - t0)
         data = L.open_study(root)
     else:

@@ -29,7 +29,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from hipexo.config.defaults import GRF_CUTOFF_HZ, LEVER_ARM_M, STEADY_STATE_WINDOW_S
+from hipexo.config.defaults import (
+    GRF_CUTOFF_HZ,
+    LEVER_ARM_M,
+    METABOLIC_TAU_S,
+    STEADY_STATE_WINDOW_S,
+)
 from hipexo.errors import InputError
 from hipexo.study.layout import GRF_FILE, MOMENT_COLUMNS, MOMENTS_FILE, StudyData
 
@@ -49,9 +54,11 @@ def metabolic_trial(data: StudyData, participant: str, folder: str, method: str,
     if method not in ("mean", "exp"):
         raise InputError(f"{path}: steady-state method must be 'mean' or 'exp', got {method!r}")
     try:
+        # a time-scaled (miniature) study compresses the kinetics too (`hipexo.study.virtual`)
         est = estimate_metabolic_power(breaths, method=method, start_s=start_s,
                                        end_s=start_s + duration_s,
-                                       window_s=STEADY_STATE_WINDOW_S * data.time_scale)
+                                       window_s=STEADY_STATE_WINDOW_S * data.time_scale,
+                                       tau_s=METABOLIC_TAU_S * data.time_scale)
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
     return {"gross_w": est.gross_w, "breaths": est.breaths, "rer": est.rer_mean,

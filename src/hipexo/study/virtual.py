@@ -148,9 +148,15 @@ def delivered_from(info: dict) -> Delivered:
 
 def session_breaths(
     root, p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict], model: str,
-    seed: int,
+    seed: int, time_scale: float = 1.0,
 ) -> dict[str, float]:
-    """Write the participant's breath files; returns the true steady net W/kg per condition."""
+    """Write the participant's breath files; returns the true steady net W/kg per condition.
+
+    With a `time_scale` below 1 the whole session is a miniature: the metabolic time constant,
+    the breath interval and the drift's correlation time shrink with the durations, so each
+    trial holds as many breaths and reaches steady state as far as in the real protocol.
+    """
+    from hipexo.config.defaults import BREATH_DRIFT_TAU_S, BREATH_INTERVAL_S, METABOLIC_TAU_S
     from hipexo.twin.breath import simulate_breaths, write_breath_csv
 
     rest_w = gross_w(p, 0.0)
@@ -172,7 +178,9 @@ def session_breaths(
             level = gross_w(p, net)
         segments.append((row.start_s, row.start_s + row.duration_s, level))
     df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
-                          initial_power_w=rest_w)
+                          initial_power_w=rest_w, tau_s=METABOLIC_TAU_S * time_scale,
+                          interval_s=BREATH_INTERVAL_S * time_scale,
+                          drift_tau_s=BREATH_DRIFT_TAU_S * time_scale)
     for _, row in schedule[schedule.measured].iterrows():
         name = REST if row.phase == "standing_rest" else row.condition
         sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
