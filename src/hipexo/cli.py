@@ -50,6 +50,8 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("tune", "tune", "tune"),
     ("biomech", "biomech", "biomech"),
     ("study", "study", "study"),
+    ("run", "run", "run"),
+    ("emulate", "emulate", "emulate"),
 ]
 
 

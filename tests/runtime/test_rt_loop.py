@@ -26,20 +26,31 @@ def test_loop_keeps_rate_and_never_runs_early():
     np.testing.assert_allclose([t for _, t in seen], (start - t0) * 1e-9, atol=1e-12)
 
 
-def test_a_stall_is_an_overrun_and_skips_missed_deadlines():
-    def tick(k, t_s):
-        if k == 100:
-            time.sleep(0.0035)
+def _stall_at_100(k, t_s):
+    if k == 100:
+        time.sleep(0.0035)
 
-    loop = RealtimeLoop(tick, max_ticks=300, spin_s=0.0002)
+
+def test_a_short_stall_is_caught_up_without_losing_ticks():
+    loop = RealtimeLoop(_stall_at_100, max_ticks=300, spin_s=0.0002)
     s = loop.run()
-    start, late, comp = loop.record.arrays()
-    # a 3.5 ms tick at deadline D ends after D + 3 T: D + T and D + 2 T are skipped, D + 3 T
-    # runs at once (late)
+    start, late, _ = loop.record.arrays()
+    t0 = loop.record.header[3]
+    # a 3.5 ms tick at deadline D ends after D + 3 T: the deadlines D + T .. D + 3 T run at
+    # once, back to back; the loop is on the grid again by D + 4 T
+    assert s.overruns >= 1 and s.skipped == 0
+    assert start[103] - start[100] >= 3_500_000 and late[101] >= 2_500_000
+    # every tick k ran for deadline t0 + k T: nothing lost
+    np.testing.assert_array_equal(start - late - t0, np.arange(300) * T_NS)
+
+
+def test_a_long_stall_skips_the_missed_deadlines():
+    loop = RealtimeLoop(_stall_at_100, max_ticks=300, spin_s=0.0002, max_catch_up=1)
+    s = loop.run()
+    start, late, _ = loop.record.arrays()
+    # D + T and D + 2 T are skipped, D + 3 T runs at once (late): no burst of catch-up ticks
     assert s.overruns >= 1 and s.skipped >= 2
-    # after the stall the next tick runs at once, not in a burst of catch-up ticks
-    assert start[101] - start[100] >= 3_500_000
-    assert late[101] < T_NS
+    assert start[101] - start[100] >= 3_500_000 and late[101] < T_NS
     assert np.all((start - late - loop.record.header[3]) % T_NS == 0)
     assert s.ticks == 300
 

@@ -20,7 +20,7 @@ FRAME (device -> host, 88 bytes), one per device sample (1 kHz):
 ====== ====== ====== ===================================================================
 16     4      uint32 load-cell sample id (+1 per new load-cell sample; a repeat = stale)
 20     4      uint32 sequence number of the last COMMAND the device applied
-24     1      uint8  flags: bit 0 remote stop pressed
+24     1      uint8  flags: bit 0 remote stop pressed; bit 1 simulated source (the twin)
 25     3             padding (zero)
 28     8      int64  device clock time of the last remote-stop heartbeat, ns
 36     8x6    double GRF vertical right, left (N); load-cell force right, left (N, NaN =
@@ -63,6 +63,7 @@ MAGIC = b"HX"
 VERSION = 1
 FRAME, COMMAND, HELLO, BYE = 1, 2, 3, 4
 FLAG_REMOTE_STOP = 0x01
+FLAG_SIMULATED = 0x02
 FLAG_STOP = 0x01
 
 _HEADER = struct.Struct("<2sBBIQ")
@@ -96,6 +97,7 @@ class Frame(NamedTuple):
     grf_n: tuple[float, float]
     force_n: tuple[float, float]
     angle_rad: tuple[float, float]
+    simulated: bool = False
 
 
 class Command(NamedTuple):
@@ -131,11 +133,13 @@ def encode_frame(
     grf_n,
     force_n,
     angle_rad,
+    simulated: bool = False,
 ) -> bytes:
     """One FRAME datagram (88 bytes)."""
+    flags = (FLAG_REMOTE_STOP if remote_stop else 0) | (FLAG_SIMULATED if simulated else 0)
     body = _FRAME.pack(
         MAGIC, VERSION, FRAME, seq % SEQ_MOD, t_ns, sample_id % SEQ_MOD, cmd_seq % SEQ_MOD,
-        FLAG_REMOTE_STOP if remote_stop else 0, int(heartbeat_ns),
+        flags, int(heartbeat_ns),
         float(grf_n[0]), float(grf_n[1]), float(force_n[0]), float(force_n[1]),
         float(angle_rad[0]), float(angle_rad[1]),
     )  # fmt: skip
@@ -180,7 +184,7 @@ def decode(data: bytes) -> Frame | Command | Control:
         f = _FRAME.unpack_from(data)
         return Frame(
             f[3], f[4], f[5], f[6], bool(f[7] & FLAG_REMOTE_STOP), f[8],
-            (f[9], f[10]), (f[11], f[12]), (f[13], f[14]),
+            (f[9], f[10]), (f[11], f[12]), (f[13], f[14]), bool(f[7] & FLAG_SIMULATED),
         )  # fmt: skip
     if kind == COMMAND:
         c = _COMMAND.unpack_from(data)

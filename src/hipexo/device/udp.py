@@ -118,6 +118,7 @@ class UdpDevice(Device):
         self._heartbeat_s = -math.inf
         self._sent_ns = np.zeros(_SENT_SLOTS, dtype=np.int64)
         self._closed = False
+        self.simulated = False  # True once a frame says it comes from the twin
         self.counts = dict.fromkeys(
             (
                 "received", "frames", "lost", "out_of_order", "corrupt", "foreign",
@@ -161,6 +162,21 @@ class UdpDevice(Device):
             f"no frames from {self.url} within {timeout_s:g} s "
             "(is the device, or `hipexo emulate`, running on that port?)"
         )
+
+    def discard_backlog(self) -> int:
+        """Drop every datagram waiting in the socket (frames queued while the loop was not
+        yet running) and restart the sequence check; returns how many were dropped."""
+        n = 0
+        while True:
+            try:
+                self.sock.recvfrom(2048)
+                n += 1
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:
+                continue
+        self._last_seq = None
+        return n
 
     # -- Device -------------------------------------------------------------------------
     def read(self) -> SensorFrame:
@@ -220,6 +236,7 @@ class UdpDevice(Device):
         self._angle[:] = f.angle_rad
         self._sample_id = f.sample_id
         self._remote_stop = f.remote_stop
+        self.simulated = self.simulated or f.simulated
         # heartbeat age in the device clock, carried into the host clock
         self._heartbeat_s = (now_ns - (f.t_ns - f.heartbeat_ns)) * 1e-9
         if f.cmd_seq and 0 <= P.seq_delta(self._seq, f.cmd_seq) < _SENT_SLOTS:

@@ -6,9 +6,11 @@ Tick k is due at ``t0 + k T``. The loop sleeps (``time.sleep``, which on Linux i
 ``clock_nanosleep``) until ``spin_s`` before the deadline, then spins on
 ``time.monotonic_ns`` for the rest, so the wake-up jitter of the OS sleep does not reach the
 tick. Deadlines advance by exactly T from the first one, never from "now": a late tick does not
-push the following ones back, so there is no drift. When a tick's body runs past a whole
-period, the deadlines already passed are skipped (counted in ``skipped``) instead of being run
-back to back, which would send a burst of commands computed from one sensor frame.
+push the following ones back, so there is no drift. After a stall the loop catches up: up to
+``max_catch_up`` missed deadlines run at once, back to back (a few-ms wake-up hiccup of a
+virtual machine then costs no tick, and the twin stays in real time); a longer stall skips the
+deadlines already passed (counted in ``skipped``) rather than replaying a long burst of
+commands computed from stale sensor data.
 
 Recorded per tick, in arrays preallocated before the first tick: start time, lateness behind
 the deadline and compute time of the body; an overrun is a body that ends after the next
@@ -54,6 +56,8 @@ DEFAULT_SPIN_S = 0.0004
 DEFAULT_SWITCH_INTERVAL_S = 1e-4
 #: Ticks of timing history kept when the run length is open-ended (10 min at 1 kHz).
 DEFAULT_CAPACITY = 600_000
+#: Missed deadlines run back to back after a stall; beyond this many they are skipped [choice].
+DEFAULT_MAX_CATCH_UP = 10
 
 TickFn = Callable[[int, float], object]
 
@@ -158,6 +162,7 @@ class RealtimeLoop:
         neither = until `stop`).
     spin_s : wake-up margin spent spinning before each deadline, s.
     sleep_slice_s : longest single sleep, s (None: one sleep per tick).
+    max_catch_up : missed deadlines run back to back after a stall; more are skipped.
     capacity : ticks of timing history kept (default: the run length, else 10 min); a longer
         run keeps the most recent ones (counters still cover the whole run).
     record : a `TickRecord` to write into (e.g. one in shared memory); default: a new one.
@@ -174,6 +179,7 @@ class RealtimeLoop:
         max_ticks: int | None = None,
         spin_s: float = DEFAULT_SPIN_S,
         sleep_slice_s: float | None = None,
+        max_catch_up: int = DEFAULT_MAX_CATCH_UP,
         capacity: int | None = None,
         record: TickRecord | None = None,
         cpu: int | None = None,
@@ -189,6 +195,7 @@ class RealtimeLoop:
         self.period_ns = int(round(period_s * 1e9))
         self.spin_ns = int(round(max(spin_s, 0.0) * 1e9))
         self.slice_s = float(sleep_slice_s) if sleep_slice_s else 1.0
+        self.max_catch_up = int(max_catch_up)
         self.cpu = cpu
         self.rt_priority = rt_priority
         self.switch_interval_s = switch_interval_s
@@ -273,7 +280,9 @@ class RealtimeLoop:
     def _pace(self) -> None:
         # Locals: attribute look-ups cost ~50 ns each, at 1 kHz every one shows in the jitter.
         mono, sleep, tick = time.monotonic_ns, time.sleep, self.tick
-        period, spin, slice_s = self.period_ns, self.spin_ns, self.slice_s
+        period, spin, slice_s, catch_up = (
+            self.period_ns, self.spin_ns, self.slice_s, self.max_catch_up
+        )
         rec = self.record
         cap, hdr = rec.capacity, rec.header
         starts, lates, comps = rec.start_ns, rec.lateness_ns, rec.compute_ns
@@ -299,8 +308,8 @@ class RealtimeLoop:
             if end > deadline:
                 overruns += 1
                 hdr[1] = overruns
-                behind = (end - deadline) // period
-                if behind:
+                behind = (end - deadline) // period  # deadlines missed beyond the next
+                if behind > catch_up:
                     deadline += behind * period
                     skipped += behind
                     hdr[2] = skipped

@@ -146,6 +146,7 @@ class LogWriter:
         self.flushes = 0
         self.flush_max_s = 0.0
         self.error: BaseException | None = None
+        self._late_attrs: dict = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -176,11 +177,19 @@ class LogWriter:
         except BaseException as exc:  # noqa: BLE001 - reported by close()
             self.error = exc
 
+    def update_attrs(self, attrs: dict) -> None:
+        """Set root attributes at the next flush. In SWMR mode only attributes that existed
+        when the file was created can change: pass them (placeholders) in `attrs` first."""
+        self._late_attrs.update(attrs)
+
     def drain(self) -> int:
         """Append the ring's new rows to the file and flush; returns rows appended."""
         t0 = time.perf_counter()
         rows = self.ring.pop_all()
         m = len(rows)
+        while self._late_attrs:
+            key, value = self._late_attrs.popitem()
+            self._f.attrs[key] = value
         if m:
             n = self.n_written
             # Low-level calls: a third of the interpreter time of ds[a:b] = x, and the GIL

@@ -1,0 +1,77 @@
+"""`hipexo emulate`: serve the digital twin over the hipexo UDP protocol (SIMULATED device).
+
+A stand-in for the hardware's network bridge, run as its own process: `hipexo run --device
+udp://127.0.0.1:PORT` then talks to it exactly as to a real device. Frames are marked as
+coming from a simulated source. Test flags make it misbehave (drop, corrupt, reorder or
+duplicate frames, fall silent) to exercise the bridge's fail-safes.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+from pathlib import Path
+
+import typer
+
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.errors import InputError
+
+
+def emulate(
+    port: int = typer.Option(9870, "--port", help="UDP port to listen on (0 = any free one)."),
+    host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on [loopback]."),
+    duration: float = typer.Option(None, "--duration", help="Serve this long, s [until Ctrl-C]."),
+    mass: float = typer.Option(None, "--mass", help="Body mass of the simulated walker, kg."),
+    stiffness: float = typer.Option(None, "--stiffness", help="Series spring, N/m."),
+    seed: int = typer.Option(0, "--seed", help="Random seed of the walker and of the faults."),
+    config: Path = typer.Option(None, "--config", help="TOML/JSON file with a twin table."),
+    drop_rate: float = typer.Option(0.0, "--drop-rate", help="Test: drop this fraction of frames."),
+    corrupt_rate: float = typer.Option(0.0, "--corrupt-rate", help="Test: corrupt this fraction."),
+    reorder_rate: float = typer.Option(0.0, "--reorder-rate", help="Test: send this fraction late."),
+    duplicate_rate: float = typer.Option(0.0, "--duplicate-rate", help="Test: send twice."),
+    silent_after: float = typer.Option(
+        None, "--silent-after", help="Test: stop sending frames after this many s (keep running)."
+    ),
+    rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
+    out: Path = OUT_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Serve the twin (SIMULATED) over UDP at 1 kHz until --duration or Ctrl-C."""
+    from hipexo.commands.simulate import build_configs, read_config_file
+    from hipexo.device.simulated import SimulatedDevice
+    from hipexo.runtime.emulator import DeviceEmulator, Injection
+
+    if not 0 <= port <= 65535:
+        raise InputError(f"--port must be 0-65535, got {port}")
+    if duration is not None and not duration > 0:
+        raise InputError(f"--duration must be positive, got {duration}")
+    file_cfg = read_config_file(config) if config is not None else {}
+    cc, twin = build_configs(file_cfg, {"mass": mass, "stiffness": stiffness}, str(config or "flags"))
+    try:
+        inj = Injection(drop_rate, corrupt_rate, reorder_rate, duplicate_rate, silent_after, seed)
+    except ValueError as exc:
+        raise InputError(f"--*-rate: {exc}") from None
+    device = SimulatedDevice(
+        twin=twin, mass_kg=cc.body_mass_kg, seed=seed, max_duration_s=(duration or 3600.0) + 5.0
+    )
+    try:
+        server = DeviceEmulator(device, host, port, injection=inj, v_max_m_per_s=twin.v_max_m_per_s)
+    except OSError as exc:
+        raise InputError(f"cannot listen on {host}:{port} ({exc})") from None
+    folder = out_dir("emulate", out)
+    sys.stderr.write(f"hipexo emulate: listening on udp://{host}:{server.port} ({SIMULATED_LABEL})\n")
+    sys.stderr.flush()
+
+    def on_loop(loop):
+        def handler(signum, frame):
+            loop.stop()
+
+        signal.signal(signal.SIGINT, handler)
+        signal.signal(signal.SIGTERM, handler)
+
+    summary = server.serve(duration, rt_priority=rt_priority or None, on_loop=on_loop)
+    summary.update(simulated=True, label=SIMULATED_LABEL, host=host)
+    (folder / "emulate.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+    emit(summary, as_json, f"hipexo emulate ({SIMULATED_LABEL})")

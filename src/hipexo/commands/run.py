@@ -1,0 +1,140 @@
+"""`hipexo run`: the real-time controller on a device, the twin (`sim`) or hardware over UDP.
+
+The 1 kHz loop runs in its own control process; this one writes the HDF5 log (`run.h5`) and
+shows the live status (stride %, torque, faults, loop timing) about ten times a second. Ctrl-C
+or SIGTERM ramps assistance down over 0.5 s, stops the motor and closes the log (a second
+Ctrl-C stops at once). `summary.json` and the printed summary hold the loop's timing.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.errors import InputError
+
+_FLAG = "[default: the paper's optimised device / condition]"
+
+
+def _live_view(s: dict, duration_s: float | None, device: str):
+    """The rich renderable of one status snapshot."""
+    from rich.console import Group
+    from rich.table import Table
+
+    legs = Table(title=f"hipexo run  {device}  t = {s['t_s']:.1f} s"
+                 + (f" / {duration_s:g} s" if duration_s else ""), expand=False)  # fmt: skip
+    for col in ("leg", "stride %", "desired Nm", "actual Nm", "force N", "assist", "fault"):
+        legs.add_column(col, justify="right" if col not in ("leg", "fault") else "left")
+    for leg, name in (("r", "right"), ("l", "left")):
+        v = s["legs"][leg]
+        legs.add_row(
+            name, f"{v['stride_pct']:5.1f}", f"{v['desired_torque_nm']:6.2f}",
+            f"{v['actual_torque_nm']:6.2f}", f"{v['measured_force_n']:6.1f}",
+            "on" if v["assist_on"] else "off",
+            f"[red]{v['fault_reason']}[/red]" if v["fault"] else "none",
+        )  # fmt: skip
+    loop = Table(show_header=False, box=None)
+    r = s["recent"]
+    if r is not None:
+        loop.add_row(
+            "loop (last 1 s)",
+            f"{r.mean_rate_hz:7.2f} Hz   p99 |T - 1 ms| {r.period_p99_error_ms * 1e3:5.0f} us   "
+            f"max T {r.period_max_ms:5.2f} ms   compute p99 {r.compute_p99_us:4.0f} us",
+        )
+    loop.add_row("since start", f"{s['ticks']} ticks   {s['overruns']} overruns   "
+                 f"{s['skipped']} skipped   log {s['rows']} rows, {s['dropped']} dropped")  # fmt: skip
+    if device != "sim":
+        d = s["device"]
+        loop.add_row("bridge", f"{d['frames']} frames   {d['lost']} lost   {d['corrupt']} corrupt   "
+                     f"{d['out_of_order']} out of order   silent {s['silent_s'] * 1e3:.0f} ms")  # fmt: skip
+    if s["ending"]:
+        loop.add_row("stopping", f"[yellow]{s['ending']}: ramping down[/yellow]")
+    return Group(legs, loop)
+
+
+def run(
+    device: str = typer.Option("sim", "--device", help="sim (the twin) or udp://HOST:PORT."),
+    duration: float = typer.Option(None, "--duration", help="Run this long, s [until Ctrl-C]."),
+    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride {_FLAG}."),
+    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg {_FLAG}."),
+    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride {_FLAG}."),
+    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride {_FLAG}."),
+    mass: float = typer.Option(None, "--mass", help="Body mass, kg [default: 65.3]."),
+    stiffness: float = typer.Option(None, "--stiffness", help="Twin series spring, N/m (sim)."),
+    kp: float = typer.Option(None, "--kp", help="Proportional gain, device units [default: 95]."),
+    ki: float = typer.Option(None, "--ki", help="Integral gain, device units [default: 0]."),
+    kd: float = typer.Option(None, "--kd", help="Derivative gain, device units [default: 0]."),
+    seed: int = typer.Option(None, "--seed", help="Twin random seed (sim) [default: 0]."),
+    config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
+    inject: str = typer.Option(None, "--inject", help="sim: inject a fault (see simulate)."),
+    inject_at: float = typer.Option(None, "--inject-at", help="sim: fault time, s."),
+    bind: str = typer.Option(None, "--bind", help="Local address for a non-loopback device."),
+    rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
+    cpu: int = typer.Option(None, "--cpu", help="Pin the control loop to this CPU."),
+    in_thread: bool = typer.Option(False, "--in-thread", help="Loop in a thread, not a process."),
+    live: bool = typer.Option(True, "--live/--no-live", help="Live status in the terminal."),
+    out: Path = OUT_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Run the controller in real time (1 kHz) on the twin or on hardware over UDP."""
+    from hipexo.commands.simulate import build_configs, read_config_file
+    from hipexo.runtime.session import SessionSpec
+    from hipexo.runtime.supervisor import result_dict, supervise
+    from hipexo.twin.faults import check_kind
+
+    if device != "sim":
+        from hipexo.device.udp import parse_url
+
+        parse_url(device)
+        if any(x is not None for x in (stiffness, seed, inject)):
+            raise InputError("--stiffness, --seed and --inject apply to --device sim only")
+    file_cfg = read_config_file(config) if config is not None else {}
+    flags = dict(onset=onset, peak=peak, end_timing=end_timing, magnitude=magnitude, mass=mass,
+                 kp=kp, ki=ki, kd=kd, stiffness=stiffness)  # fmt: skip
+    cc, tc = build_configs(file_cfg, flags, str(config) if config is not None else "flags")
+    if duration is not None and not 0.1 <= duration <= 24 * 3600:
+        raise InputError(f"--duration must be 0.1 s - 24 h, got {duration}")
+    check_kind(inject)
+    if (inject_at is None) != (inject is None):
+        raise InputError("--inject and --inject-at go together")
+    if inject_at is not None and not 0.0 <= inject_at < (duration or float("inf")):
+        raise InputError(f"--inject-at must lie within the run, got {inject_at}")
+    spec = SessionSpec(
+        device=device, duration_s=duration, controller=cc, twin=tc,
+        seed=seed if seed is not None else int(file_cfg.get("seed", 0)), bind=bind,
+        inject=inject, inject_at_s=inject_at, rt_priority=rt_priority or None, cpu=cpu,
+    )  # fmt: skip
+    folder = out_dir("run", out)
+    config_dump = {"device": device, "duration_s": duration, "controller": cc.model_dump(),
+                   "twin": tc.model_dump() if device == "sim" else None}  # fmt: skip
+
+    from rich.console import Console
+
+    console = Console(stderr=as_json)
+    show = live and console.is_terminal
+    if show:
+        from rich.live import Live
+
+        with Live(console=console, auto_refresh=False, transient=True) as view:
+            def on_status(s):
+                view.update(_live_view(s, duration, device), refresh=True)
+
+            result = supervise(spec, folder / "run.h5", in_thread=in_thread,
+                               on_status=on_status, config=config_dump)  # fmt: skip
+    else:
+        result = supervise(spec, folder / "run.h5", in_thread=in_thread, config=config_dump)
+    summary = result_dict(result)
+    if result.simulated:
+        summary["label"] = SIMULATED_LABEL
+    (folder / "summary.json").write_text(json.dumps(_plain(summary), indent=1) + "\n")
+    title = f"hipexo run ({SIMULATED_LABEL})" if result.simulated else "hipexo run"
+    emit(summary, as_json, title)
+
+
+def _plain(obj):
+    from hipexo.commands.common import jsonable
+
+    return jsonable(obj)

@@ -1,0 +1,238 @@
+"""Serve a `Device` (normally the twin) over the hipexo UDP protocol, paced at 1 kHz.
+
+This is the device side of `hipexo.device.protocol`, what `hipexo emulate` runs as its own
+process so that the bridge (`hipexo.device.udp.UdpDevice`) is tested against a real peer.
+Each tick: drain the socket and keep the newest valid COMMAND (anything malformed is
+counted and dropped), apply it (or zero after 100 ms without one: the device-side watchdog),
+advance the device one period, and send one FRAME to the host that last said HELLO.
+
+For tests of the bridge the emulator can misbehave on purpose (`Injection`): drop, corrupt,
+reorder or duplicate frames at given rates, or go silent after some time. A corrupted frame
+is a frame that would be harmful if accepted (load-cell force 5000 N, far above the fuse)
+with one bit flipped or its tail cut off, so a bridge that acted on it would show it.
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hipexo.config.defaults import CONTROL_DT_S, MOTOR_V_MAX_M_PER_S
+from hipexo.device import protocol as P
+from hipexo.device.base import Device
+from hipexo.runtime.loop import RealtimeLoop
+
+#: No valid command for this long and the emulated motor stops on its own [choice].
+COMMAND_TIMEOUT_S = 0.100
+HARMFUL_FORCE_N = 5000.0
+
+
+@dataclass
+class Injection:
+    """Faults the emulator injects into its frames (rates are per frame, 0-1)."""
+
+    drop_rate: float = 0.0
+    corrupt_rate: float = 0.0
+    reorder_rate: float = 0.0
+    duplicate_rate: float = 0.0
+    silent_after_s: float | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("drop_rate", "corrupt_rate", "reorder_rate", "duplicate_rate"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be within 0-1")
+
+
+class DeviceEmulator:
+    """A UDP server in front of `device`.
+
+    Parameters
+    ----------
+    device : what is served (e.g. `SimulatedDevice`).
+    host, port : where to listen (loopback by default; port 0 = any free one, see `port`).
+    injection : test faults, default none.
+    v_max_m_per_s : the emulated motor's velocity limit (commands are clamped to it).
+    """
+
+    def __init__(
+        self,
+        device: Device,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        *,
+        injection: Injection | None = None,
+        v_max_m_per_s: float = MOTOR_V_MAX_M_PER_S,
+        command_timeout_s: float = COMMAND_TIMEOUT_S,
+    ) -> None:
+        self.device = device
+        self.simulated = bool(getattr(device, "simulated", False))
+        self.inj = injection or Injection()
+        self.rng = np.random.default_rng(self.inj.seed)
+        self.v_max = float(v_max_m_per_s)
+        self.timeout_ns = int(command_timeout_s * 1e9)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setblocking(False)
+        self.sock.bind((host, port))
+        self.port = self.sock.getsockname()[1]
+        self.peer: tuple | None = None
+        self.velocity = np.zeros(2)
+        self._seq = 0
+        self._cmd_seq: int | None = None
+        self._cmd_ns: int | None = None
+        self._held: bytes | None = None
+        self._watchdog_on = True
+        self.counts = dict.fromkeys(
+            (
+                "frames_sent", "commands", "commands_corrupt", "commands_stale", "stops",
+                "hellos", "byes", "watchdog_trips", "dropped", "corrupted", "reordered",
+                "duplicated", "send_errors",
+            ),
+            0,
+        )  # fmt: skip
+        self.silent_from_s: float | None = None
+
+    # -- receiving ----------------------------------------------------------------------
+    def _drain(self, now_ns: int) -> None:
+        c = self.counts
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(2048)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                c["send_errors"] += 1
+                continue
+            try:
+                pkt = P.decode(data)
+            except P.ProtocolError:
+                c["commands_corrupt"] += 1
+                continue
+            if isinstance(pkt, P.Control):
+                if pkt.type == P.HELLO:
+                    c["hellos"] += 1
+                    self.peer, self._cmd_seq = addr, None
+                elif addr == self.peer:
+                    c["byes"] += 1
+                    self.peer = None
+                    self.velocity[:] = 0.0
+                continue
+            if not isinstance(pkt, P.Command) or addr != self.peer:
+                continue
+            if self._cmd_seq is not None and P.seq_delta(pkt.seq, self._cmd_seq) <= 0:
+                c["commands_stale"] += 1
+                continue
+            self._cmd_seq, self._cmd_ns = pkt.seq, now_ns
+            c["commands"] += 1
+            if pkt.stop:
+                c["stops"] += 1
+                self.velocity[:] = 0.0
+            else:
+                v = np.nan_to_num(np.asarray(pkt.velocity_m_per_s), nan=0.0)
+                self.velocity[:] = np.clip(v, -self.v_max, self.v_max)
+
+    # -- sending ------------------------------------------------------------------------
+    def _send(self, data: bytes) -> None:
+        try:
+            self.sock.sendto(data, self.peer)
+            self.counts["frames_sent"] += 1
+        except OSError:
+            self.counts["send_errors"] += 1
+
+    def _corrupt(self, seq: int, now_ns: int, frame) -> bytes:
+        pkt = bytearray(
+            P.encode_frame(
+                seq, now_ns, sample_id=frame.sample_id + 1, cmd_seq=self._cmd_seq or 0,
+                remote_stop=False, heartbeat_ns=now_ns, grf_n=frame.grf_vertical_n,
+                force_n=(HARMFUL_FORCE_N, HARMFUL_FORCE_N), angle_rad=frame.hip_angle_rad,
+            )
+        )  # fmt: skip
+        if self.rng.random() < 0.8:
+            bit = int(self.rng.integers(0, 8 * len(pkt)))
+            pkt[bit // 8] ^= 1 << (bit % 8)
+            return bytes(pkt)
+        return bytes(pkt[: int(self.rng.integers(1, len(pkt)))])
+
+    def tick(self, k: int, t_s: float) -> None:
+        """One emulator period: receive, apply, step the device, send a frame."""
+        now = time.monotonic_ns()
+        self._drain(now)
+        if self._cmd_ns is not None and now - self._cmd_ns > self.timeout_ns:
+            if self._watchdog_on is False:
+                self.counts["watchdog_trips"] += 1
+            self._watchdog_on = True
+            self.velocity[:] = 0.0
+        elif self._cmd_ns is not None:
+            self._watchdog_on = False
+        self.device.command_velocity(self.velocity)
+        frame = self.device.read()
+        if self.peer is None:
+            return
+        inj = self.inj
+        if inj.silent_after_s is not None and t_s >= inj.silent_after_s:
+            if self.silent_from_s is None:
+                self.silent_from_s = t_s
+            return
+        self._seq = (self._seq + 1) % P.SEQ_MOD
+        heartbeat_ns = now - int(round((frame.t_s - frame.heartbeat_t_s) * 1e9))
+        pkt = P.encode_frame(
+            self._seq, now, sample_id=frame.sample_id, cmd_seq=self._cmd_seq or 0,
+            remote_stop=frame.remote_stop, heartbeat_ns=heartbeat_ns,
+            grf_n=frame.grf_vertical_n, force_n=frame.cable_force_n,
+            angle_rad=frame.hip_angle_rad, simulated=self.simulated,
+        )  # fmt: skip
+        r = self.rng.random(4) if (inj.drop_rate or inj.corrupt_rate or inj.reorder_rate
+                                   or inj.duplicate_rate) else None  # fmt: skip
+        if r is not None:
+            if r[0] < inj.drop_rate:
+                self.counts["dropped"] += 1
+                return
+            if r[1] < inj.corrupt_rate:
+                self.counts["corrupted"] += 1
+                pkt = self._corrupt(self._seq, now, frame)
+            elif r[2] < inj.reorder_rate and self._held is None:
+                self.counts["reordered"] += 1
+                self._held = pkt
+                return
+        self._send(pkt)
+        if self._held is not None and self._held is not pkt:
+            self._send(self._held)  # the held frame arrives after a newer one
+            self._held = None
+        if r is not None and r[3] < inj.duplicate_rate:
+            self.counts["duplicated"] += 1
+            self._send(pkt)
+
+    # -- running ------------------------------------------------------------------------
+    def serve(
+        self,
+        duration_s: float | None = None,
+        *,
+        period_s: float = CONTROL_DT_S,
+        rt_priority: int | None = None,
+        on_loop=None,
+    ) -> dict:
+        """Serve until `duration_s` (None: until the loop is stopped, e.g. by a signal
+        handler given the loop through `on_loop(loop)`). Returns the summary."""
+        loop = RealtimeLoop(
+            self.tick, period_s=period_s, duration_s=duration_s, rt_priority=rt_priority
+        )
+        if on_loop is not None:
+            on_loop(loop)
+        try:
+            timing = loop.run()
+        finally:
+            self.device.stop()
+            self.sock.close()
+        return {
+            "port": self.port,
+            "served_s": timing.duration_s,
+            "mean_rate_hz": timing.mean_rate_hz,
+            "period_p99_error_ms": timing.period_p99_error_ms,
+            "counts": dict(self.counts),
+            "injection": asdict(self.inj),
+            "silent_from_s": self.silent_from_s,
+            "os": loop.os_status,
+        }

@@ -1,0 +1,355 @@
+"""One controlled session: device + controller + 1 kHz loop + ring log, the body of `hipexo run`.
+
+`ControlSession` is what runs in the control process (or thread): every tick it reads the
+device, runs the controller, sends the command and pushes one log row into the ring. Nothing
+in it touches a file, a terminal or a lock: the log writer and the live display live in the
+supervising process (`hipexo.runtime.supervisor`) and see this one only through shared memory
+(`SharedBlock`): the control words, the ring of log rows and the loop's timing record.
+
+Ending a session is always the same clean sequence: assistance ramps down over
+`ramp_down_s` (the controller's own fade), the loop stops, the device is stopped (motor stop,
+then BYE for the bridge). It starts when the duration is reached, when the supervisor asks
+(Ctrl-C, SIGTERM), when the supervisor disappears (checked every 100 ms) or when the device
+has sent nothing for `device_lost_s` (then the command is already zero: the stale-sensor
+fault latched after 5 ms, so the loop stops at once).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import mmap
+import os
+import pickle
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hipexo.control import state as S
+from hipexo.control.config import ControllerConfig
+from hipexo.runtime.logfile import signal_names
+from hipexo.runtime.loop import DEFAULT_SPIN_S, RealtimeLoop, TickRecord
+from hipexo.runtime.ringlog import Ring
+
+#: Log columns of a run: the standard signals, then the rest of what the controller read
+#: (its clock `device_t_s`, load-cell sample id, remote stop, heartbeat time), so that a log
+#: replays the control law exactly.
+LOG_SIGNALS = signal_names() + ["device_t_s", "sample_id", "remote_stop", "heartbeat_t_s"]
+
+# control words (float64 slots of the shared block)
+C_COMMAND, C_STATE, C_REASON, C_PID, C_SIMULATED, C_SILENT_S = 0, 1, 2, 3, 4, 5
+C_UDP = 8  # device counters, see UDP_COUNTERS
+N_CONTROL = 24
+UDP_COUNTERS = ("frames", "lost", "out_of_order", "corrupt", "foreign", "clamped", "envelope_zeroed")
+GO, RAMP, STOP = 1, 2, 3  # commands (0 = wait)
+STARTING, READY, RUNNING, DONE, FAILED = 0, 1, 2, 3, 4  # states
+REASONS = {0: "", 1: "duration", 2: "interrupted", 3: "device-lost", 4: "supervisor-lost"}
+R_DURATION, R_INTERRUPTED, R_DEVICE_LOST, R_SUPERVISOR_LOST = 1, 2, 3, 4
+
+
+@dataclass
+class SessionSpec:
+    """Everything the control process needs (picklable)."""
+
+    device: str = "sim"  # "sim" or "udp://HOST:PORT"
+    duration_s: float | None = 10.0  # None: until stopped
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    twin: object | None = None  # hipexo.twin.config.TwinConfig for "sim"
+    seed: int = 0
+    bind: str | None = None
+    inject: str | None = None
+    inject_at_s: float | None = None
+    ramp_down_s: float = 0.5
+    device_lost_s: float = 0.5
+    connect_timeout_s: float = 2.0
+    rt_priority: int | None = 50
+    cpu: int | None = None
+    spin_s: float = DEFAULT_SPIN_S
+    sleep_slice_s: float | None = None
+    ring_capacity: int = 4096
+    period_s: float = 0.001
+    log_rows: bool = True  # False only to measure what logging costs (benchmarks)
+
+    @property
+    def record_capacity(self) -> int:
+        if self.duration_s is None:
+            return 600_000
+        return int((self.duration_s + self.ramp_down_s + 1.0) / self.period_s)
+
+
+class SharedBlock:
+    """The memory shared by the control process and its supervisor: control words, the ring
+    of log rows, the loop's timing record. `buffer` = any writable buffer of `nbytes(spec)`
+    bytes (a `multiprocessing` RawArray between processes, a bytearray within one)."""
+
+    def __init__(self, spec: SessionSpec, buffer=None) -> None:
+        ring_bytes = Ring.nbytes(len(LOG_SIGNALS), spec.ring_capacity)
+        if buffer is None:
+            buffer = bytearray(self.nbytes(spec))
+        self.buffer = buffer
+        mv = memoryview(buffer).cast("B")
+        self.control = np.ndarray((N_CONTROL,), dtype=np.float64, buffer=mv[: 8 * N_CONTROL])
+        off = 8 * N_CONTROL
+        self.ring = Ring(len(LOG_SIGNALS), spec.ring_capacity, mv[off : off + ring_bytes])
+        off += ring_bytes
+        self.record = TickRecord(spec.record_capacity, spec.period_s, mv[off:])
+
+    @staticmethod
+    def nbytes(spec: SessionSpec) -> int:
+        return (
+            8 * N_CONTROL
+            + Ring.nbytes(len(LOG_SIGNALS), spec.ring_capacity)
+            + TickRecord.nbytes(spec.record_capacity)
+        )
+
+    def request(self, command: int) -> None:
+        """Supervisor side: GO, RAMP or STOP (a request never goes back to a milder one)."""
+        self.control[C_COMMAND] = max(self.control[C_COMMAND], command)
+
+
+def open_device(spec: SessionSpec):
+    """The device of `spec`, connected (InputError when it cannot be reached)."""
+    if spec.device == "sim":
+        from hipexo.device.simulated import SimulatedDevice
+
+        duration = (spec.duration_s or 3600.0) + spec.ramp_down_s + 5.0
+        return SimulatedDevice(
+            twin=spec.twin, mass_kg=spec.controller.body_mass_kg, seed=spec.seed,
+            max_duration_s=duration,
+        )  # fmt: skip
+    from hipexo.device.udp import UdpDevice
+
+    dev = UdpDevice.from_url(
+        spec.device, bind_host=spec.bind, v_max_m_per_s=spec.controller.v_max_m_per_s,
+        fuse_n=spec.controller.fuse_n, stale_s=spec.controller.load_cell_stale_s,
+    )  # fmt: skip
+    try:
+        dev.connect(spec.connect_timeout_s)
+    except BaseException:
+        dev.close()
+        raise
+    return dev
+
+
+def _column_index() -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, int]]:
+    col = {name: j for j, name in enumerate(LOG_SIGNALS)}
+    out_idx = np.array([[col[f"{s}_{leg}"] for s in S.OUT_SIGNALS] for leg in "rl"])
+    per_leg = {
+        base: np.array([col[f"{base}_{leg}"] for leg in "rl"])
+        for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")
+    }
+    return out_idx, per_leg, col
+
+
+class ControlSession:
+    """Device, controller and loop of one run, writing into a `SharedBlock`."""
+
+    def __init__(self, spec: SessionSpec, block: SharedBlock, supervisor_pid: int | None = None):
+        from hipexo.control.controller import Controller
+
+        self.spec, self.block = spec, block
+        self.supervisor_pid = supervisor_pid
+        self.controller = Controller(spec.controller)
+        self.device = open_device(spec)
+        c = block.control
+        c[C_SIMULATED] = float(spec.device == "sim" or getattr(self.device, "simulated", False))
+        self.row = np.zeros(len(LOG_SIGNALS))
+        self._out_idx, self._leg_idx, col = _column_index()
+        self._c_t, self._c_dev_t = col["t_s"], col["device_t_s"]
+        self._c_sid, self._c_rs = col["sample_id"], col["remote_stop"]
+        self._c_hb = col["heartbeat_t_s"]
+        self._n_duration = (
+            None if spec.duration_s is None else int(round(spec.duration_s / spec.period_s))
+        )
+        self._inject_k = (
+            None if spec.inject is None else int(round((spec.inject_at_s or 0.0) / spec.period_s))
+        )
+        self._ending = False
+        self._log_rows = spec.log_rows
+        self.loop: RealtimeLoop | None = None
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Compile/load the njit code before the first real tick: a throw-away controller
+        (and twin) run one tick, so that tick 0 is not a 5 ms overrun."""
+        from hipexo.control.controller import Controller
+
+        z = np.zeros(2)
+        Controller(self.spec.controller).tick(0.0, z, np.full(2, 10.0), z, 1, False, 0.0)
+        if self.spec.device == "sim":
+            from hipexo.device.simulated import SimulatedDevice
+
+            twin = SimulatedDevice(twin=self.spec.twin, seed=self.spec.seed, max_duration_s=2.0)
+            twin.read()
+            twin.command_velocity(z)
+        self.row[self._out_idx] = self.controller.out
+
+    # -- ending -------------------------------------------------------------------------
+    def end(self, reason: int, ramp: bool = True) -> None:
+        """Start the clean end of the session (idempotent; a later call may only hurry it)."""
+        c = self.block.control
+        if not self._ending:
+            self._ending = True
+            c[C_REASON] = reason
+            if ramp and self.spec.ramp_down_s > 0:
+                self.controller.ramp_down(self.spec.ramp_down_s)
+                self.loop.stop(after_s=self.spec.ramp_down_s)
+                return
+        if not ramp:
+            self.loop.stop()
+
+    def _housekeeping(self, k: int) -> None:
+        """Every 100 ms: supervisor alive? device lost? counters for the display."""
+        c = self.block.control
+        dev = self.device
+        silent = getattr(dev, "silent_s", 0.0)
+        c[C_SILENT_S] = silent
+        counts = getattr(dev, "counts", None)
+        if counts is not None:
+            for i, name in enumerate(UDP_COUNTERS):
+                c[C_UDP + i] = counts[name]
+        if self.supervisor_pid is not None and os.getppid() != self.supervisor_pid:
+            self.end(R_SUPERVISOR_LOST)
+        if silent > self.spec.device_lost_s:
+            self.end(R_DEVICE_LOST, ramp=False)
+
+    # -- the tick -----------------------------------------------------------------------
+    def tick(self, k: int, t_s: float) -> None:
+        c = self.block.control
+        command = c[C_COMMAND]
+        if command >= RAMP:
+            self.end(R_INTERRUPTED, ramp=command < STOP)
+        if k == self._n_duration:
+            self.end(R_DURATION)
+        if k == self._inject_k:
+            self.device.inject(self.spec.inject)
+        dev, ctrl, row = self.device, self.controller, self.row
+        frame = dev.read()
+        if k % 100 == 0:
+            self._housekeeping(k)
+        v = ctrl.tick_frame(frame)
+        dev.command_velocity(v)
+        if not self._log_rows:
+            return
+        row[self._out_idx] = ctrl.out
+        idx = self._leg_idx
+        row[idx["measured_force_n"]] = frame.cable_force_n
+        row[idx["grf_vertical_n"]] = frame.grf_vertical_n
+        row[idx["hip_angle_rad"]] = frame.hip_angle_rad
+        row[self._c_t] = t_s
+        row[self._c_dev_t] = frame.t_s
+        row[self._c_sid] = frame.sample_id
+        row[self._c_rs] = frame.remote_stop
+        row[self._c_hb] = frame.heartbeat_t_s
+        self.block.ring.push(row)
+
+    # -- running ------------------------------------------------------------------------
+    def run(self, wait_for_go_s: float = 60.0) -> dict:
+        """Wait for GO, run until the session ends, stop the device. Returns the result."""
+        c = self.block.control
+        c[C_STATE] = READY
+        t_end = time.monotonic() + wait_for_go_s
+        while c[C_COMMAND] < GO:
+            if time.monotonic() > t_end or (
+                self.supervisor_pid is not None and os.getppid() != self.supervisor_pid
+            ):
+                self.device.close()
+                c[C_STATE] = DONE
+                return {"error": "the supervisor never said go"}
+            time.sleep(0.001)
+        spec = self.spec
+        self.loop = RealtimeLoop(
+            self.tick, period_s=spec.period_s, spin_s=spec.spin_s,
+            sleep_slice_s=spec.sleep_slice_s, record=self.block.record,
+            cpu=spec.cpu, rt_priority=spec.rt_priority,
+        )  # fmt: skip
+        if c[C_COMMAND] >= RAMP:  # interrupted before the start
+            self.loop.stop()
+            c[C_REASON] = R_INTERRUPTED
+        c[C_STATE] = RUNNING
+        gc.collect()
+        gc.freeze()  # the imports' objects: no full collection scans them mid-run
+        if hasattr(self.device, "discard_backlog"):
+            self.device.discard_backlog()  # frames queued before the start are stale
+        try:
+            self.loop.run()
+        finally:
+            self.device.close()
+            self._housekeeping(-1)
+            c[C_STATE] = DONE
+        return {
+            "os": self.loop.os_status,
+            "device": self.device.stats() if hasattr(self.device, "stats") else {},
+        }
+
+
+def _shared_file_dir() -> str:
+    """RAM-backed folder for the shared block where there is one (Linux /dev/shm)."""
+    import tempfile
+
+    return "/dev/shm" if os.path.isdir("/dev/shm") else tempfile.gettempdir()
+
+
+def create_shared_file(spec: SessionSpec) -> tuple[str, mmap.mmap]:
+    """A new zero-filled file of `SharedBlock.nbytes(spec)` bytes, mapped; (path, map)."""
+    import tempfile
+
+    nbytes = SharedBlock.nbytes(spec)
+    fd, path = tempfile.mkstemp(prefix="hipexo-run-", suffix=".shm", dir=_shared_file_dir())
+    try:
+        os.ftruncate(fd, nbytes)
+        return path, mmap.mmap(fd, nbytes)
+    finally:
+        os.close(fd)
+
+
+def child_command(shared_path: str, supervisor_pid: int) -> list[str]:
+    """The command line of a control process (spec pickled on its stdin, result on stdout)."""
+    code = "from hipexo.runtime.session import control_main; control_main()"
+    return [sys.executable, "-c", code, shared_path, str(supervisor_pid)]
+
+
+def control_main() -> None:
+    """Entry point of the control process: ``python -c ... SHARED_FILE SUPERVISOR_PID``.
+
+    Reads the pickled `SessionSpec` from stdin, maps the shared block (and unlinks its file:
+    both sides hold the mapping, nothing is left behind whoever dies), runs the session and
+    writes its result dict, pickled, to stdout. Anything else printed goes to stderr."""
+    shared_path, supervisor_pid = sys.argv[1], int(sys.argv[2])
+    result_fd = os.dup(1)
+    os.dup2(2, 1)
+    spec = pickle.loads(sys.stdin.buffer.read())
+    with open(shared_path, "r+b") as fh:
+        buffer = mmap.mmap(fh.fileno(), SharedBlock.nbytes(spec))
+    os.unlink(shared_path)
+    block = SharedBlock(spec, buffer)
+    received = []
+
+    def on_signal(signum, frame):
+        # Ctrl-C reaches the whole process group, the supervisor asks for the same ramp: only
+        # a second signal to this process itself hurries the stop.
+        received.append(signum)
+        block.request(RAMP if len(received) == 1 else STOP)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGPIPE, signal.SIG_IGN)
+    try:
+        result = ControlSession(spec, block, supervisor_pid).run()
+    except BaseException as exc:  # noqa: BLE001 - reported by the supervisor
+        block.control[C_STATE] = FAILED
+        result = failure(exc)
+    with contextlib.suppress(OSError):  # the supervisor may be gone
+        with os.fdopen(result_fd, "wb") as out:
+            out.write(pickle.dumps(result))
+
+
+def failure(exc: BaseException) -> dict:
+    """The result dict of a session that failed: input error (exit 2) or internal (exit 1)."""
+    from hipexo.errors import InputError
+
+    kind = "input" if isinstance(exc, InputError) else "internal"
+    return {"error": f"{type(exc).__name__}: {exc}", "kind": kind, "message": str(exc)}

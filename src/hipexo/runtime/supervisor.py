@@ -1,0 +1,301 @@
+"""The supervising side of a run: control process, log writer, signals, live status.
+
+Why a separate control process: CPython lets one thread run Python at a time (the GIL). A log
+writer or a terminal display in the control loop's process takes the GIL for milliseconds, and
+on a virtual machine the hand-over back to the loop costs another wake-up; measured on the
+2-core dev VM, a loop thread beside them had a p99 period error of 0.2-0.9 ms, against 4 us for
+the same loop alone in its own process (docs/runtime.md). So `supervise` starts the session in
+a child process (`python -c`, so that it works whatever started this one; `in_thread=True`
+keeps it in a thread, for comparison) and shares with it
+only memory: the control words, the ring of log rows, the timing record (`SharedBlock`).
+This process drains the ring into the HDF5 log (`LogWriter` thread), shows the status and
+turns SIGINT/SIGTERM into a ramp-down request (a second one: stop at once).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import pickle
+import signal
+import subprocess
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hipexo.control import safety
+from hipexo.errors import InputError
+from hipexo.runtime import session as X
+from hipexo.runtime.logfile import read_log
+from hipexo.runtime.ringlog import LogWriter
+from hipexo.runtime.timing import TimingSummary
+
+
+@dataclass
+class RunResult:
+    """What a supervised run produced."""
+
+    timing: TimingSummary
+    log: Path
+    stop_reason: str
+    simulated: bool
+    faults: list[dict]
+    rows: int
+    dropped_rows: int
+    log_flush_max_ms: float
+    device: dict = field(default_factory=dict)
+    os: dict = field(default_factory=dict)
+    isolation: str = "process"
+    startup_s: float = 0.0
+
+
+def fault_events(signals: dict[str, np.ndarray]) -> list[dict]:
+    """Every change of a leg's fault code to a non-zero one, in time order."""
+    events = []
+    t = signals["t_s"]
+    for leg in ("r", "l"):
+        code = np.asarray(signals.get(f"fault_{leg}", np.zeros(0)), dtype=np.int64)
+        prev = np.r_[0, code[:-1]]
+        for i in np.flatnonzero((code != prev) & (code != 0)):
+            c = int(code[i])
+            events.append(
+                {"leg": leg, "t_s": float(t[i]), "code": c,
+                 "reason": safety.FAULT_REASONS.get(c, f"code {c}")}
+            )  # fmt: skip
+    return sorted(events, key=lambda e: (e["t_s"], e["leg"]))
+
+
+def status(block: X.SharedBlock) -> dict:
+    """A snapshot for the live display: the newest log row, loop timing, counters."""
+    ring = block.ring
+    n = ring.written
+    row = ring.rows[(n - 1) % ring.capacity] if n else np.zeros(ring.n_cols)
+    col = {name: j for j, name in enumerate(X.LOG_SIGNALS)}
+    legs = {}
+    for leg in ("r", "l"):
+        code = int(row[col[f"fault_{leg}"]])
+        legs[leg] = {
+            "stride_pct": row[col[f"stride_pct_{leg}"]],
+            "desired_torque_nm": row[col[f"desired_torque_nm_{leg}"]],
+            "actual_torque_nm": row[col[f"actual_torque_nm_{leg}"]],
+            "measured_force_n": row[col[f"measured_force_n_{leg}"]],
+            "assist_on": bool(row[col[f"assist_on_{leg}"]]),
+            "fault": code,
+            "fault_reason": safety.FAULT_REASONS.get(code, f"code {code}") if code else "",
+        }
+    rec = block.record
+    c = block.control
+    return {
+        "t_s": float(row[col["t_s"]]),
+        "legs": legs,
+        "recent": rec.summary(last=1000) if rec.ticks > 1 else None,
+        "ticks": rec.ticks,
+        "overruns": rec.overruns,
+        "skipped": rec.skipped,
+        "rows": n,
+        "dropped": ring.dropped,
+        "state": int(c[X.C_STATE]),
+        "ending": X.REASONS.get(int(c[X.C_REASON]), ""),
+        "device": {k: int(c[X.C_UDP + i]) for i, k in enumerate(X.UDP_COUNTERS)},
+        "silent_s": float(c[X.C_SILENT_S]),
+    }
+
+
+class _Signals:
+    """SIGINT/SIGTERM -> ramp-down request, a second one -> stop now (main thread only)."""
+
+    def __init__(self, block: X.SharedBlock):
+        self.block, self.count, self.saved = block, 0, {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.saved[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.count += 1
+        self.block.request(X.RAMP if self.count == 1 else X.STOP)
+
+    def __exit__(self, *exc):
+        for sig, handler in self.saved.items():
+            signal.signal(sig, handler)
+
+
+def _thread_main(spec: X.SessionSpec, block: X.SharedBlock, results: list) -> None:
+    try:
+        results.append(X.ControlSession(spec, block).run())
+    except BaseException as exc:  # noqa: BLE001 - reported by supervise
+        block.control[X.C_STATE] = X.FAILED
+        results.append(X.failure(exc))
+
+
+class _Worker:
+    """The control session in a child process (default) or a thread, one interface."""
+
+    def __init__(self, spec: X.SessionSpec, in_thread: bool):
+        self.in_thread = in_thread
+        self._results: list = []
+        if in_thread:
+            self.block = X.SharedBlock(spec)
+            self._thread = threading.Thread(
+                target=_thread_main, args=(spec, self.block, self._results), daemon=True
+            )
+            self._thread.start()
+            return
+        self.path, buffer = X.create_shared_file(spec)
+        self.block = X.SharedBlock(spec, buffer)
+        self._proc = subprocess.Popen(
+            X.child_command(self.path, os.getpid()), stdin=subprocess.PIPE, stdout=subprocess.PIPE
+        )
+        self._proc.stdin.write(pickle.dumps(spec))
+        self._proc.stdin.close()
+        self._result: dict | None = None
+
+    def alive(self) -> bool:
+        return self._thread.is_alive() if self.in_thread else self._proc.poll() is None
+
+    def join(self, timeout: float) -> None:
+        if self.in_thread:
+            self._thread.join(timeout)
+            return
+        try:
+            self._proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            pass
+
+    def result(self) -> dict | None:
+        if self.in_thread:
+            return self._results[0] if self._results else None
+        if self._result is None and self._proc.poll() is not None:
+            data = self._proc.stdout.read()
+            try:
+                self._result = pickle.loads(data)
+            except (pickle.UnpicklingError, EOFError, ValueError):
+                code = self._proc.returncode
+                self._result = {"error": f"the control process ended with exit code {code}",
+                                "kind": "internal", "message": ""}  # fmt: skip
+        return self._result
+
+    def cleanup(self) -> None:
+        if not self.in_thread:  # the child unlinks the file once mapped; this is for failures
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.path)
+
+
+def _raise_failure(result: dict | None, what: str) -> None:
+    if result is None:
+        raise RuntimeError(f"the control {what} ended without a result")
+    if result.get("kind") == "input":
+        raise InputError(result["message"])
+    raise RuntimeError(f"control {what} failed: {result.get('error')}")
+
+
+def supervise(
+    spec: X.SessionSpec,
+    log_path: Path,
+    *,
+    in_thread: bool = False,
+    on_status=None,
+    status_interval_s: float = 0.1,
+    config: dict | None = None,
+    start_timeout_s: float = 120.0,
+) -> RunResult:
+    """Run `spec` to its end; the log is written to `log_path`. `on_status(dict)` is called
+    from this (main) thread every `status_interval_s` while the loop runs."""
+    t_start = time.monotonic()
+    what = "thread" if in_thread else "process"
+    worker = _Worker(spec, in_thread)
+    block = worker.block
+    c = block.control
+    with _Signals(block) as sigs, contextlib.ExitStack() as stack:
+        stack.callback(worker.cleanup)
+        while c[X.C_STATE] == X.STARTING and worker.alive():
+            if time.monotonic() - t_start > start_timeout_s:
+                block.request(X.STOP)
+                raise RuntimeError(f"the control {what} did not start in {start_timeout_s:g} s")
+            time.sleep(0.005)
+        if c[X.C_STATE] != X.READY:
+            worker.join(5.0)
+            _raise_failure(worker.result(), what)
+        simulated = bool(c[X.C_SIMULATED])
+        # t0_monotonic_ns: the loop's first deadline on the system-wide monotonic clock
+        # (t_s = 0), filled in once the loop has started
+        attrs = {"device": spec.device, "isolation": what, "t0_monotonic_ns": np.int64(0)}
+        writer = LogWriter(log_path, X.LOG_SIGNALS, block.ring, simulated=simulated,
+                           config=config, attrs=attrs).start()  # fmt: skip
+        startup_s = time.monotonic() - t_start
+        if sigs.count:
+            block.request(X.RAMP)
+        block.request(X.GO)
+        try:
+            t0_known = False
+            while worker.alive() and c[X.C_STATE] != X.DONE:
+                time.sleep(status_interval_s)
+                if not t0_known and block.record.header[3]:
+                    writer.update_attrs({"t0_monotonic_ns": np.int64(block.record.header[3])})
+                    t0_known = True
+                if on_status is not None and c[X.C_STATE] == X.RUNNING:
+                    on_status(status(block))
+            worker.join(spec.ramp_down_s + 5.0)
+        finally:
+            if worker.alive():  # never leave a control loop running behind us
+                block.request(X.STOP)
+                worker.join(2.0)
+            result = worker.result()
+            timing = block.record.summary()
+            start, late, comp = block.record.arrays()
+            reason = X.REASONS.get(int(c[X.C_REASON]), "") or "stopped"
+            log = writer.close(
+                attrs={
+                    "stop_reason": reason,
+                    "timing_json": json.dumps(timing.as_dict()),
+                    "device_json": json.dumps((result or {}).get("device", {}), default=str),
+                },
+                groups={"timing": {"start_ns": start, "lateness_ns": late, "compute_ns": comp}},
+            )
+    if result is None or "error" in result:
+        _raise_failure(result, what)
+    signals, _ = read_log(log)
+    return RunResult(
+        timing=timing, log=log, stop_reason=reason, simulated=simulated,
+        faults=fault_events(signals), rows=len(signals["t_s"]), dropped_rows=block.ring.dropped,
+        log_flush_max_ms=writer.flush_max_s * 1e3, device=result.get("device", {}),
+        os=result.get("os", {}), isolation=what, startup_s=startup_s,
+    )  # fmt: skip
+
+
+def result_dict(r: RunResult) -> dict:
+    """The JSON summary of a run (`hipexo run --json`)."""
+    t = r.timing
+    out = {
+        "mean_rate_hz": t.mean_rate_hz,
+        "period_p99_error_ms": t.period_p99_error_ms,
+        "period_max_ms": t.period_max_ms,
+        "overruns": t.overruns,
+        "faults": r.faults,
+        "log": r.log,
+        "stop_reason": r.stop_reason,
+        "simulated": r.simulated,
+        "ticks": t.ticks,
+        "skipped": t.skipped,
+        "duration_s": t.duration_s,
+        "drift_ms": t.drift_ms,
+        "lateness_p99_ms": t.lateness_p99_ms,
+        "compute_p99_us": t.compute_p99_us,
+        "compute_max_us": t.compute_max_us,
+        "rows_logged": r.rows,
+        "dropped_rows": r.dropped_rows,
+        "log_flush_max_ms": r.log_flush_max_ms,
+        "isolation": r.isolation,
+        "os": r.os,
+        "startup_s": r.startup_s,
+    }
+    if r.device:
+        out["device"] = r.device
+    return out
+

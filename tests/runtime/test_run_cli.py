@@ -1,0 +1,280 @@
+"""`hipexo run` and `hipexo emulate` as real processes (subprocess, loopback only, bounded).
+
+Kept in one file so that pytest-xdist (--dist loadfile) runs these real-time processes one
+after another, never two control loops at once. Timing assertions are loose (a loaded 2-core
+CI runner); the strict figures are in benchmarks/bench_loop.py and docs/runtime.md.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from hipexo.control import safety
+from hipexo.control.config import ControllerConfig
+from hipexo.control.controller import Controller
+from hipexo.runtime.logfile import read_log
+
+KEYS = {"mean_rate_hz", "period_p99_error_ms", "period_max_ms", "overruns", "faults", "log"}
+
+
+def _hipexo(*args):
+    return [sys.executable, "-m", "hipexo", *args]
+
+
+def _wait_log(path, until, timeout_s=60.0):
+    """Poll a log being written until `until(signals, attrs)` holds; returns (signals, attrs)."""
+    t_end = time.monotonic() + timeout_s
+    while time.monotonic() < t_end:
+        try:
+            data, attrs = read_log(path)
+            if attrs.get("t0_monotonic_ns") and until(data, attrs):
+                return data, attrs
+        except Exception:  # noqa: BLE001 - not created yet
+            pass
+        time.sleep(0.05)
+    raise AssertionError(f"{path} never reached the expected state")
+
+
+class Emulator:
+    """`hipexo emulate` in its own process; `port` once it listens."""
+
+    def __init__(self, tmp_path, *flags, duration=15):
+        self.proc = subprocess.Popen(
+            _hipexo("emulate", "--port", "0", "--duration", str(duration), "--json",
+                    "--out", str(tmp_path / "emulate"), *flags),
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        line = []
+        reader = threading.Thread(target=lambda: line.append(self.proc.stderr.readline()))
+        reader.start()
+        reader.join(60)
+        assert line and "listening on udp://127.0.0.1:" in line[0], line
+        self.port = int(line[0].split("udp://127.0.0.1:")[1].split()[0])
+
+    def stop(self) -> dict:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        out, _ = self.proc.communicate(timeout=20)
+        return json.loads(out) if out.strip() else {}
+
+    def kill(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.communicate(timeout=20)
+
+
+def _run_udp(tmp_path, port, duration):
+    proc = subprocess.run(
+        _hipexo("run", "--device", f"udp://127.0.0.1:{port}", "--duration", str(duration),
+                "--json", "--out", str(tmp_path / "run")),
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_run_sim_replays_the_control_law_and_ctrl_c_ramps_down(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _hipexo("run", "--device", "sim", "--duration", "30", "--json", "--out", str(out)),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    try:
+        # wait for (nearly) full assistance, then Ctrl-C (SIGINT to the process group)
+        _wait_log(out / "run.h5", lambda d, a: d["desired_torque_nm_r"].max() > 0.6 * 7.183)
+        t_sig = time.monotonic_ns()
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0, stderr
+    res = json.loads(stdout)
+    assert KEYS <= set(res) and res["stop_reason"] == "interrupted" and res["simulated"]
+    assert res["mean_rate_hz"] == pytest.approx(1000.0, rel=0.01)
+    assert res["faults"] == []
+    data, attrs = read_log(res["log"])
+    assert attrs["complete"] == 1 and attrs["simulated"] == 1
+    n = len(data["t_s"])
+    assert n == res["ticks"] == res["rows_logged"] and res["dropped_rows"] == 0
+    # the twin's clock advances exactly one period per logged tick
+    np.testing.assert_allclose(data["device_t_s"], np.arange(n) * 1e-3, atol=1e-9)
+    t_sig_s = (t_sig - attrs["t0_monotonic_ns"]) / 1e9
+
+    # 1. the log replays the control law: an offline controller fed the logged inputs
+    #    produces the logged outputs, bit for bit, up to the stop request
+    c = Controller(ControllerConfig())
+    k_stop = int(np.searchsorted(data["t_s"], t_sig_s))
+    for k in range(k_stop):
+        c.tick(
+            data["device_t_s"][k],
+            np.array([data["grf_vertical_n_r"][k], data["grf_vertical_n_l"][k]]),
+            np.array([data["measured_force_n_r"][k], data["measured_force_n_l"][k]]),
+            np.array([data["hip_angle_rad_r"][k], data["hip_angle_rad_l"][k]]),
+            int(data["sample_id"][k]), bool(data["remote_stop"][k]), data["heartbeat_t_s"][k],
+        )  # fmt: skip
+        for name, col in (("velocity_cmd_m_per_s", 0), ("desired_torque_nm", 2)):
+            assert c.out[0, col] == data[f"{name}_r"][k], (name, k)
+            assert c.out[1, col] == data[f"{name}_l"][k], (name, k)
+
+    # 2. Ctrl-C: assistance fades to zero over 0.5 s, then the loop stops and the log closes
+    peak_nm = 0.11 * 65.3
+    before = np.abs(data["desired_torque_nm_r"][: k_stop])[-1200:]
+    assert before.max() > 0.5 * peak_nm  # assistance was on
+    t = data["t_s"]
+    after = t > t_sig_s
+    assert 0.45 <= t[-1] - t_sig_s <= 1.5
+    # the ramp started within 50 ms of the signal: torque under the linear envelope
+    envelope = peak_nm * np.clip(1 - (t[after] - t_sig_s - 0.05) / 0.5, 0, 1) + 1e-6
+    for leg in "rl":
+        assert np.all(np.abs(data[f"desired_torque_nm_{leg}"][after]) <= envelope)
+        assert abs(data[f"desired_torque_nm_{leg}"][-1]) < 0.03 * peak_nm
+
+    # 3. the summary is the loop's own record
+    period_err_ms = np.abs(np.diff(_timing(res["log"])) / 1e6 - 1.0)
+    assert res["period_p99_error_ms"] == pytest.approx(np.percentile(period_err_ms, 99))
+
+
+def _timing(path):
+    import h5py
+
+    with h5py.File(path) as f:
+        return f["timing/start_ns"][()]
+
+
+def test_kill_9_of_run_leaves_a_log_missing_at_most_100_ms(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _hipexo("run", "--device", "sim", "--duration", "30", "--json", "--out", str(out)),
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+    )  # fmt: skip
+    try:
+        _wait_log(out / "run.h5", lambda d, a: len(d["t_s"]) > 800)
+        t_kill = time.monotonic_ns()
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        data, attrs = read_log(out / "run.h5")  # opens although never closed
+        assert attrs["complete"] == 0
+        last_ns = attrs["t0_monotonic_ns"] + data["t_s"][-1] * 1e9
+        assert (t_kill - last_ns) / 1e6 <= 100.0
+        assert np.all(np.diff(data["device_t_s"]) > 0)  # a consistent prefix, no torn rows
+        # the orphaned control process notices, ramps down and stops the motor by itself
+        t_end = time.monotonic() + 10
+        pattern = f"control_main.*{proc.pid}"
+        while time.monotonic() < t_end:
+            alive = subprocess.run(["pgrep", "-f", pattern], capture_output=True).returncode == 0
+            if not alive:
+                break
+            time.sleep(0.1)
+        assert not alive, "the control process outlived its supervisor"
+    finally:
+        subprocess.run(["pkill", "-9", "-f", f"control_main.*{proc.pid}"], capture_output=True)
+
+
+def test_udp_bad_packets_are_counted_and_never_acted_on(tmp_path):
+    emu = Emulator(tmp_path, "--corrupt-rate", "0.05", "--drop-rate", "0.02",
+                   "--reorder-rate", "0.02", "--duplicate-rate", "0.02")  # fmt: skip
+    try:
+        res = _run_udp(tmp_path, emu.port, 2)
+    finally:
+        e = emu.stop()
+    dev, injected = res["device"], e["counts"]
+    # every corrupted frame that reached the host while it listened was counted (a few are
+    # sent before the loop starts or after it stops)
+    assert 50 <= dev["corrupt"] <= injected["corrupted"]
+    assert injected["corrupted"] - dev["corrupt"] <= 0.25 * injected["corrupted"]
+    assert dev["out_of_order"] >= 10 and dev["lost"] >= dev["corrupt"]
+    # a corrupted frame says 5000 N: had one been acted on, the fuse fault would show
+    data, _ = read_log(res["log"])
+    assert np.nanmax(data["measured_force_n_r"]) < 300 and np.nanmax(data["measured_force_n_l"]) < 300
+    codes = {f["code"] for f in res["faults"]}
+    assert not codes & {safety.FORCE_MEASURED, safety.FORCE_COMMANDED}
+    assert res["simulated"] and res["stop_reason"] == "duration"
+    assert injected["stops"] >= 1 and injected["byes"] == 1  # the run stopped the motor
+
+
+def test_silent_device_faults_to_zero_command_and_ends_the_run(tmp_path):
+    emu = Emulator(tmp_path, "--silent-after", "3.0")
+    try:
+        res = _run_udp(tmp_path, emu.port, 10)
+    finally:
+        emu.stop()
+    assert res["stop_reason"] == "device-lost"
+    data, attrs = read_log(res["log"])
+    assert attrs["complete"] == 1
+    t, sid = data["t_s"], data["sample_id"]
+    last_new = t[np.flatnonzero(np.diff(sid) != 0)[-1] + 1]  # last frame with a new sample
+    stale = [f for f in res["faults"] if f["code"] == safety.SENSOR_STALE]
+    assert stale, res["faults"]
+    t_fault = min(f["t_s"] for f in stale)
+    # the stale-sensor fault latches 5 ms after the last new sample (one tick of slack)
+    assert 0.004 <= t_fault - last_new <= 0.0075
+    k = np.searchsorted(t, t_fault)
+    for leg in "rl":
+        assert np.all(data[f"velocity_cmd_m_per_s_{leg}"][k:] == 0.0)
+        assert np.all(data[f"fault_{leg}"][k:] != 0)
+    assert 0.45 <= t[-1] - last_new <= 0.8  # device lost after 0.5 s of silence
+
+
+def test_killing_the_emulator_ends_the_run_cleanly(tmp_path):
+    emu = Emulator(tmp_path, duration=60)
+    out = tmp_path / "run"
+    run = subprocess.Popen(
+        _hipexo("run", "--device", f"udp://127.0.0.1:{emu.port}", "--duration", "20", "--json",
+                "--out", str(out)),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        _wait_log(out / "run.h5", lambda d, a: len(d["t_s"]) > 800)
+        emu.kill()
+        stdout, stderr = run.communicate(timeout=20)
+    finally:
+        if run.poll() is None:
+            run.kill()
+        emu.kill()
+    assert run.returncode == 0, stderr
+    res = json.loads(stdout)
+    assert res["stop_reason"] == "device-lost"
+    assert any(f["code"] == safety.SENSOR_STALE for f in res["faults"])
+    data, attrs = read_log(res["log"])
+    assert attrs["complete"] == 1 and len(data["t_s"]) == res["ticks"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--device", "tcp://x:1"],
+        ["--device", "udp://127.0.0.1:9", "--inject", "sensor-nan"],
+        ["--duration", "-1"],
+        ["--inject", "bogus", "--inject-at", "1"],
+        ["--magnitude", "5"],
+    ],
+)
+def test_run_rejects_bad_input_with_one_line(args, capsys):
+    from hipexo.cli import main
+
+    assert main(["run", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("hipexo: error:"), err
+
+
+def test_no_device_listening_is_a_one_line_error(tmp_path):
+    import socket
+
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    proc = subprocess.run(
+        _hipexo("run", "--device", f"udp://127.0.0.1:{port}", "--duration", "1",
+                "--out", str(tmp_path)),
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 2 and "no frames from" in proc.stderr, proc.stderr
