@@ -89,8 +89,8 @@ def test_json_keys_and_the_papers_trend(virtual):
 
 def test_data_reproduces_the_virtual_studys_statistics_exactly(virtual, tmp_path, capsys):
     out, s, _ = virtual
-    rc, cap = _run(["study", "--data", str(out / "data"), "--out", str(tmp_path / "re"),
-                    "--json"], capsys)
+    # --data takes the virtual study's OUT folder (or its data/ subfolder)
+    rc, cap = _run(["study", "--data", str(out), "--out", str(tmp_path / "re"), "--json"], capsys)
     assert rc == 0, cap.err
     again = json.loads(cap.out)  # exactly one JSON object on stdout
     for key in STATS_KEYS:

@@ -327,9 +327,12 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
         timing.add("breaths", time.perf_counter() - t0)
         data = L.open_study(root)
     else:
-        data = L.open_study(Path(data_dir))
-        if Path(data_dir).resolve() == out.resolve():
+        data_dir = Path(data_dir)
+        if not (data_dir / "schedule.csv").exists() and (data_dir / "data" / "schedule.csv").exists():
+            data_dir = data_dir / "data"  # the OUT folder of a virtual study
+        if data_dir.resolve() in (out.resolve(), (out / "data").resolve()):
             raise InputError("--out must differ from --data (the analysis would write into the data)")
+        data = L.open_study(data_dir)
         timing.add("prepare", time.perf_counter() - t0)
         biomech = run_trials(data.root, out, data.schedule, data.participants, data.info, opts,
                              timing)
