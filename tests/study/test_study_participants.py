@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from hipexo.config.defaults import EXO_MASS_KG
+from hipexo.config.defaults import EXO_MASS_KG, TRIAL_NOISE_SD_PCT
 from hipexo.errors import InputError
 from hipexo.twin.participants import (
     Delivered,
@@ -50,7 +50,7 @@ def test_trial_noise_has_the_stated_sd():
     p = make_cohort(3, seed=0)[1]
     rng = np.random.default_rng(5)
     v = np.array([steady_net_w_per_kg("empirical", p, Delivered("no_exo"), rng) for _ in range(4000)])
-    assert np.std(v / p.net_walking_w_per_kg - 1) == pytest.approx(0.05, rel=0.05)
+    assert np.std(v / p.net_walking_w_per_kg - 1) == pytest.approx(TRIAL_NOISE_SD_PCT / 100, rel=0.05)
 
 
 def test_hip_work_rates_hand_calculation():

@@ -70,6 +70,10 @@ def write_report(path: Path, result: dict, trials: pd.DataFrame, summary: pd.Dat
               '<p class="banner real">Recorded data</p>')
     wide = summary.pivot_table(index="condition", columns="variable", values="mean", sort=False)
     se = summary.pivot_table(index="condition", columns="variable", values="se", sort=False)
+    from hipexo.study.protocol import conditions_table
+
+    order = [c for c in conditions_table().condition if c in wide.index]
+    wide, se = wide.loc[order], se.loc[order]
     cond = pd.DataFrame({"condition": wide.index})
     for v, label in (("net_metabolic_w_per_kg", "net W/kg"), ("metabolic_change_pct", "change %"),
                      ("delivered_end_timing_pct", "end timing %"),
