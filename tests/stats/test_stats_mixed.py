@@ -161,3 +161,20 @@ def test_bad_input_is_one_line_input_error():
         fit_mixed(d2, ("Mag", "(Intercept)"))
     with pytest.raises(InputError, match="no column"):
         fit_mixed(d2, ("Tim", "(Intercept)"))
+
+
+def test_hierarchy_tests_the_quadratic_before_the_linear_timing_term():
+    truth = {"Mag:Tim": -1.68}
+    d = _study_like(10, truth, sd_u=8.0, sd_e=5.0, seed=5)
+    hier = backward_eliminate(d)
+    first = [s.term for s in hier.steps if s.step == 1]
+    assert "Mag:Tim" not in first and "Mag:Tim2" in first  # protected while Mag:Tim2 is in
+    plain = backward_eliminate(d, hierarchy={})
+    assert "Mag:Tim" in [s.term for s in plain.steps if s.step == 1]
+    # each step's dropped term is the one with the largest LR p among the candidates
+    for res in (hier, plain):
+        for k in {s.step for s in res.steps}:
+            tests = [s for s in res.steps if s.step == k]
+            if any(s.dropped for s in tests):
+                worst = max(tests, key=lambda s: s.p_value)
+                assert worst.dropped and worst.p_value > 0.05

@@ -116,49 +116,49 @@ def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
 
 def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
     """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar."""
+    from contextlib import ExitStack
+
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    if not tasks:
+        return []
     console = Console(stderr=True)
     show = opts.progress and console.is_terminal
     results: list[dict] = []
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), console=console, disable=not show) as bar:
-        job = bar.add_task(label, total=len(tasks))
-        if not tasks:
-            return results
+    with ExitStack() as stack:
         if opts.scheduler:
             try:
-                from dask.distributed import Client, as_completed
+                from dask.distributed import Client
+                from dask.distributed import as_completed as completed
             except ImportError as exc:  # pragma: no cover - dask is a dependency
                 raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
             _check_reachable(opts.scheduler)
             try:
-                client = Client(opts.scheduler, timeout="10s")
+                client = stack.enter_context(Client(opts.scheduler, timeout="10s"))
             except (OSError, TimeoutError, ValueError) as exc:
                 raise InputError(f"cannot reach the Dask scheduler at {opts.scheduler} ({exc})") from None
-            try:
-                futures = [client.submit(trial_task, t, pure=False) for t in tasks]
-                for fut in as_completed(futures):
-                    results.append(fut.result())
-                    bar.advance(job)
-            finally:
-                client.close()
+            futures = completed([client.submit(trial_task, t, pure=False) for t in tasks])
         elif opts.workers <= 1 or len(tasks) == 1:
-            for t in tasks:
-                results.append(trial_task(t))
-                bar.advance(job)
+            futures = None
         else:
-            from concurrent.futures import ProcessPoolExecutor, as_completed
+            from concurrent.futures import ProcessPoolExecutor
+            from concurrent.futures import as_completed as completed
 
-            # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere
+            # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
+            # Every worker is forked while submitting, before the progress bar's thread starts.
             method = "fork" if sys.platform.startswith("linux") else "spawn"
-            ctx = multiprocessing.get_context(method)
-            with ProcessPoolExecutor(max_workers=min(opts.workers, len(tasks)), mp_context=ctx) as pool:
-                futures = [pool.submit(trial_task, t) for t in tasks]
-                for fut in as_completed(futures):
-                    results.append(fut.result())
-                    bar.advance(job)
+            pool = stack.enter_context(ProcessPoolExecutor(
+                max_workers=min(opts.workers, len(tasks)),
+                mp_context=multiprocessing.get_context(method)))
+            futures = completed([pool.submit(trial_task, t) for t in tasks])
+        bar = stack.enter_context(Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TimeElapsedColumn(), console=console, disable=not show))
+        job = bar.add_task(label, total=len(tasks))
+        for item in (tasks if futures is None else futures):
+            results.append(trial_task(item) if futures is None else item.result())
+            bar.advance(job)
     return results
 
 
