@@ -30,14 +30,23 @@ import numpy as np
 
 from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig
-from hipexo.runtime.logfile import signal_names
+from hipexo.device.base import SensorFrame
 from hipexo.runtime.loop import DEFAULT_SPIN_S, RealtimeLoop, TickRecord
 from hipexo.runtime.ringlog import Ring
 
-#: Log columns of a run: the standard signals, then the rest of what the controller read
-#: (its clock `device_t_s`, load-cell sample id, remote stop, heartbeat time), so that a log
-#: replays the control law exactly.
-LOG_SIGNALS = signal_names() + ["device_t_s", "sample_id", "remote_stop", "heartbeat_t_s"]
+#: Log columns of a run, in ring order: the controller's per-leg outputs (right then left, in
+#: the order of its `out` array, so one slice copies them), the sensor values, then the rest
+#: of what the controller read (its clock `device_t_s`, load-cell sample id, remote stop,
+#: heartbeat time), so that a log replays the control law exactly. Every standard signal of
+#: `hipexo.runtime.logfile` is among them.
+LOG_SIGNALS = (
+    [f"{name}_{leg}" for leg in "rl" for name in S.OUT_SIGNALS]
+    + [f"{base}_{leg}" for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")
+       for leg in "rl"]
+    + ["t_s", "device_t_s", "sample_id", "remote_stop", "heartbeat_t_s"]
+)  # fmt: skip
+_N_OUT2 = 2 * S.N_OUT
+_T, _DEV_T, _SID, _RS, _HB = range(_N_OUT2 + 6, _N_OUT2 + 11)
 
 # control words (float64 slots of the shared block)
 C_COMMAND, C_STATE, C_REASON, C_PID, C_SIMULATED, C_SILENT_S = 0, 1, 2, 3, 4, 5
@@ -134,16 +143,6 @@ def open_device(spec: SessionSpec):
     return dev
 
 
-def _column_index() -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, int]]:
-    col = {name: j for j, name in enumerate(LOG_SIGNALS)}
-    out_idx = np.array([[col[f"{s}_{leg}"] for s in S.OUT_SIGNALS] for leg in "rl"])
-    per_leg = {
-        base: np.array([col[f"{base}_{leg}"] for leg in "rl"])
-        for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")
-    }
-    return out_idx, per_leg, col
-
-
 class ControlSession:
     """Device, controller and loop of one run, writing into a `SharedBlock`."""
 
@@ -157,10 +156,6 @@ class ControlSession:
         c = block.control
         c[C_SIMULATED] = float(spec.device == "sim" or getattr(self.device, "simulated", False))
         self.row = np.zeros(len(LOG_SIGNALS))
-        self._out_idx, self._leg_idx, col = _column_index()
-        self._c_t, self._c_dev_t = col["t_s"], col["device_t_s"]
-        self._c_sid, self._c_rs = col["sample_id"], col["remote_stop"]
-        self._c_hb = col["heartbeat_t_s"]
         self._n_duration = (
             None if spec.duration_s is None else int(round(spec.duration_s / spec.period_s))
         )
@@ -185,7 +180,8 @@ class ControlSession:
             twin = SimulatedDevice(twin=self.spec.twin, seed=self.spec.seed, max_duration_s=2.0)
             twin.read()
             twin.command_velocity(z)
-        self.row[self._out_idx] = self.controller.out
+        self.log_row(SensorFrame(0.0, z, z, z), 0.0)
+        self.block.ring.pop_all()
 
     # -- ending -------------------------------------------------------------------------
     def end(self, reason: int, ramp: bool = True) -> None:
@@ -226,24 +222,28 @@ class ControlSession:
             self.end(R_DURATION)
         if k == self._inject_k:
             self.device.inject(self.spec.inject)
-        dev, ctrl, row = self.device, self.controller, self.row
+        dev = self.device
         frame = dev.read()
         if k % 100 == 0:
             self._housekeeping(k)
-        v = ctrl.tick_frame(frame)
-        dev.command_velocity(v)
-        if not self._log_rows:
-            return
-        row[self._out_idx] = ctrl.out
-        idx = self._leg_idx
-        row[idx["measured_force_n"]] = frame.cable_force_n
-        row[idx["grf_vertical_n"]] = frame.grf_vertical_n
-        row[idx["hip_angle_rad"]] = frame.hip_angle_rad
-        row[self._c_t] = t_s
-        row[self._c_dev_t] = frame.t_s
-        row[self._c_sid] = frame.sample_id
-        row[self._c_rs] = frame.remote_stop
-        row[self._c_hb] = frame.heartbeat_t_s
+        dev.command_velocity(self.controller.tick_frame(frame))
+        if self._log_rows:
+            self.log_row(frame, t_s)
+
+    def log_row(self, frame, t_s: float) -> None:
+        """Push this tick's row (the controller's last outputs and what it read) into the
+        ring: slice copies into a preallocated row, then one row copy into the ring."""
+        row = self.row
+        row[:_N_OUT2] = self.controller.out.ravel()
+        i = _N_OUT2
+        row[i : i + 2] = frame.cable_force_n
+        row[i + 2 : i + 4] = frame.grf_vertical_n
+        row[i + 4 : i + 6] = frame.hip_angle_rad
+        row[_T] = t_s
+        row[_DEV_T] = frame.t_s
+        row[_SID] = frame.sample_id
+        row[_RS] = frame.remote_stop
+        row[_HB] = frame.heartbeat_t_s
         self.block.ring.push(row)
 
     # -- running ------------------------------------------------------------------------
