@@ -7,22 +7,14 @@ Metabolics (`metabolic_trial`): breath file -> Brockway power -> steady state, t
 final 2 min for 5-min trials and the standing rest, the first-order asymptote (tau 42 s) for
 2-min trials (the schedule's ``steady_state_method``).
 
-Biomechanics (`biomech_trial`):
-
-1. GRF low-pass 6 Hz (zero lag, `hipexo.analysis.filtering`); heel strikes where each foot's
-   vertical force rises through 20 N (`hipexo.analysis.events`).
-2. Individual limb method per leg, strides of that leg: v_com from the summed GRF with the mass
-   the belts carry (mean vertical GRF / g: body + exoskeleton), in the belt frame (mean forward
-   speed = belt speed, study.json, default 1.25 m/s), limb power F . v_com, and its
-   collision, rebound, preload and push-off bursts (`hipexo.analysis.limb_power`); work rates
-   divided by the participant's body mass, W/kg.
-3. Biological hip moment = inverse-dynamics total (extension positive) - load-cell force x
-   0.10 m (`hipexo.analysis.moments`), the exo force interpolated onto the moment samples.
-4. Strides time-normalised to 101 points; outlier strides (median +- 1.5 IQR band, in vertical
-   GRF, limb power or biological moment) removed (`hipexo.analysis.strides`).
-5. Per leg, then averaged over the legs: mean positive biological hip extension moment of the
-   stride-averaged curve (Nm/kg), mean work rates (W/kg), and the delivered peak magnitude
-   and end timing of the stride-averaged actual exo torque (`hipexo.analysis.tracking`).
+Biomechanics (`biomech_trial`): `hipexo.analysis.biomech.analyse_trial`, the pipeline of
+``hipexo biomech`` (heel strikes at 20 N, GRF and load-cell force low-passed at 6 Hz, individual
+limb method with the mass the belts carry in the belt frame (belt speed from study.json,
+default 1.25 m/s), biological hip moment = inverse-dynamics total - load-cell force x 0.10 m,
+101-point strides, outlier strides removed), then per leg and averaged over the legs: mean
+positive biological hip extension moment (Nm/kg), collision, rebound, preload and push-off work
+rates (W/kg), and the delivered peak magnitude and end timing of the stride-averaged actual exo
+torque (`hipexo.analysis.tracking.delivered_peak_and_end`).
 """
 
 from __future__ import annotations
@@ -30,7 +22,6 @@ from __future__ import annotations
 import numpy as np
 
 from hipexo.config.defaults import (
-    GRF_CUTOFF_HZ,
     LEVER_ARM_M,
     METABOLIC_TAU_S,
     STEADY_STATE_WINDOW_S,
@@ -65,94 +56,70 @@ def metabolic_trial(data: StudyData, participant: str, folder: str, method: str,
             "rer_flagged_windows": len(est.rer_flagged), "steady_state_method": method}
 
 
-def _exo_signals(path, t_target: np.ndarray) -> tuple[dict, dict]:
-    """(force N, actual torque Nm) per leg interpolated onto `t_target`, from the exo file."""
+def _exo_torque(path, t_target: np.ndarray) -> dict:
+    """Actual exo torque per leg (Nm) on `t_target`: the log's net ``actual_torque_nm`` (cable
+    force x lever - flexion springs) when present, else load-cell force x 0.10 m."""
     from hipexo.io.grf import load_leg_signal
 
-    t, force = load_leg_signal(path, "measured_force_n")
     try:
-        _, torque = load_leg_signal(path, "actual_torque_nm")
+        t, torque = load_leg_signal(path, "actual_torque_nm")
     except InputError:  # a plain load-cell export: the torque the cable applies
+        t, force = load_leg_signal(path, "measured_force_n")
         torque = {leg: force[leg] * LEVER_ARM_M for leg in LEGS}
-    if t[0] > t_target[0] + 1e-6 or t[-1] < t_target[-1] - 1e-6:
-        raise InputError(f"{path}: exo record {t[0]:g}-{t[-1]:g} s does not cover the GRF "
-                         f"record {t_target[0]:g}-{t_target[-1]:g} s")
-    f = {leg: np.interp(t_target, t, force[leg]) for leg in LEGS}
-    tq = {leg: np.interp(t_target, t, torque[leg]) for leg in LEGS}
-    return f, tq
+    return {leg: np.interp(t_target, t, torque[leg]) for leg in LEGS}
 
 
 def biomech_trial(data: StudyData, participant: str, condition: str, kind: str) -> dict:
     """Stride-wise biomechanics of one trial: {"row": scalars, "curves": 101-point curves}."""
-    from hipexo.analysis.events import heel_strikes
-    from hipexo.analysis.filtering import lowpass
-    from hipexo.analysis.limb_power import limb_power, mass_from_grf, work_bursts
-    from hipexo.analysis.moments import biological_hip_moment, mean_positive
-    from hipexo.analysis.strides import outlier_strides, time_normalise
+    from hipexo.analysis.biomech import analyse_trial
+    from hipexo.analysis.strides import time_normalise
     from hipexo.analysis.tracking import delivered_peak_and_end
-    from hipexo.io.grf import load_grf
+    from hipexo.io.grf import load_grf, load_leg_signal
     from hipexo.io.opensim_files import read_table
 
     folder = data.folder(participant, condition)
     mass = data.mass_kg(participant)
     grf = load_grf(folder / GRF_FILE, **data.grf_legs())
     t = grf.t_s
-    fs = grf.sample_rate_hz
-    force = {leg: lowpass(grf.force_n[leg], fs, GRF_CUTOFF_HZ) for leg in LEGS}
-    moments = read_table(folder / MOMENTS_FILE)
-    t_m = moments.time_s
-    tol = 1.5 * float(np.median(np.diff(t_m))) if t_m.size > 1 else 0.0  # one sample of slack
-    if t_m.size < 2 or t_m[0] > t[0] + tol or t_m[-1] < t[-1] - tol:
-        raise InputError(f"{folder / MOMENTS_FILE}: moments {t_m[0]:g}-{t_m[-1]:g} s do not cover "
-                         f"the GRF record {t[0]:g}-{t[-1]:g} s")
-    m_flex = {leg: np.interp(t, t_m, moments.column(MOMENT_COLUMNS[leg])) for leg in LEGS}
+    table = read_table(folder / MOMENTS_FILE)
+    moments = (table.time_s, {leg: table.column(MOMENT_COLUMNS[leg]) for leg in LEGS})
     exo_path = data.exo_file(participant, condition)
     if exo_path is None and kind != "no_exo":
-        raise InputError(f"{folder}: no exoskeleton force file ({', '.join(('exo.h5', 'exo_force.csv'))})")
-    exo_force, exo_torque = (_exo_signals(exo_path, t) if exo_path is not None else
-                             ({leg: np.zeros_like(t) for leg in LEGS},) * 2)
-    plates_kg = mass_from_grf(t, force["r"][:, 1] + force["l"][:, 1])
-    row: dict = {"participant": participant, "condition": condition}
+        raise InputError(f"{folder}: no exoskeleton force file (exo.h5, exo_force.csv or .sto)")
+    exo = load_leg_signal(exo_path, "measured_force_n") if exo_path is not None else None
+    try:
+        res = analyse_trial(t, grf.force_n["r"], grf.force_n["l"], mass_kg=mass,
+                            belt_speed_m_per_s=data.belt_speed_m_per_s,
+                            hip_flexion_moment_nm=moments, exo_force_n=exo)
+    except InputError as exc:
+        raise InputError(f"{folder}: {exc}") from None
+    summary = res.summary()
+    torque = _exo_torque(exo_path, t) if exo_path is not None else None
+    row: dict = {"participant": participant, "condition": condition,
+                 "hip_bio_moment_mean_nm_per_kg": summary["hip_bio_moment_mean_nm_per_kg"],
+                 "stride_time_s": summary["stride_time_s"]}
+    for burst, col in BURST_COLUMNS.items():
+        row[col] = float(np.mean([summary["work_rate_w_per_kg"][leg][burst] for leg in LEGS]))
     curves: dict[str, list[np.ndarray]] = {"hip_bio_moment_nm_per_kg": [], "leg_power_w_per_kg": [],
                                            "exo_torque_nm_per_kg": []}
-    per_leg: dict[str, list[float]] = {k: [] for k in
-                                       ["hip_bio_moment_mean_nm_per_kg", "delivered_end_timing_pct",
-                                        "delivered_magnitude_nm_per_kg", "stride_time_s",
-                                        *BURST_COLUMNS.values()]}
+    mags, ends = [], []
     for leg in LEGS:
-        hs = heel_strikes(t, force[leg][:, 1])
-        if len(hs) < 3:
-            raise InputError(f"{folder / GRF_FILE}: fewer than 3 heel strikes on the {leg} belt")
-        lp = limb_power(t, force["r"], force["l"], plates_kg, hs,
-                        belt_speed_m_per_s=data.belt_speed_m_per_s)
-        p_leg = lp.p_right_w if leg == "r" else lp.p_left_w
-        bursts = work_bursts(t, p_leg, hs).rates_w_per_kg(mass)
-        bio = biological_hip_moment(m_flex[leg], exo_force[leg]) / mass
-        c_grf = time_normalise(t, force[leg][:, 1], hs)
-        c_pow = time_normalise(t, np.nan_to_num(p_leg) / mass, hs)
-        c_bio = time_normalise(t, bio, hs)
-        c_exo = time_normalise(t, exo_torque[leg], hs)
-        bad = outlier_strides([c_grf, c_pow, c_bio])
-        bad |= ~np.isfinite(bursts["push_off"]) | ~np.isfinite(bursts["collision"])
-        keep = ~bad
+        r = res.legs[leg]
+        keep = r.kept
         if not keep.any():
             raise InputError(f"{folder}: no usable stride on the {leg} leg")
         row[f"strides_{leg}"] = int(keep.sum())
-        row[f"outlier_strides_{leg}"] = int(bad.sum())
-        mean_bio = c_bio[keep].mean(axis=0)
-        per_leg["hip_bio_moment_mean_nm_per_kg"].append(float(mean_positive(mean_bio)))
-        for burst, col in BURST_COLUMNS.items():
-            per_leg[col].append(float(np.mean(bursts[burst][keep])))
-        per_leg["stride_time_s"].append(float(np.mean(np.diff(hs)[keep])))
-        if kind == "powered":
-            mag, end = delivered_peak_and_end(c_exo[keep], mass)
+        row[f"outlier_strides_{leg}"] = int((~keep).sum())
+        curves["hip_bio_moment_nm_per_kg"].append(r.curves["hip_bio_moment_nm"][keep].mean(0) / mass)
+        curves["leg_power_w_per_kg"].append(r.curves["limb_power_w"][keep].mean(0) / mass)
+        if torque is None:
+            c_exo = np.zeros((int(keep.sum()), r.curves["limb_power_w"].shape[1]))
         else:
-            mag, end = 0.0, float("nan")
-        per_leg["delivered_magnitude_nm_per_kg"].append(mag)
-        per_leg["delivered_end_timing_pct"].append(end)
-        curves["hip_bio_moment_nm_per_kg"].append(mean_bio)
-        curves["leg_power_w_per_kg"].append(c_pow[keep].mean(axis=0))
-        curves["exo_torque_nm_per_kg"].append(c_exo[keep].mean(axis=0) / mass)
-    for key, values in per_leg.items():
-        row[key] = float(np.mean(values))
+            c_exo = time_normalise(t, torque[leg], r.heel_strikes_s)[keep]
+        curves["exo_torque_nm_per_kg"].append(c_exo.mean(0) / mass)
+        mag, end = delivered_peak_and_end(c_exo, mass) if kind == "powered" else (0.0, float("nan"))
+        mags.append(mag)
+        ends.append(end)
+    row["delivered_magnitude_nm_per_kg"] = float(np.mean(mags))
+    row["delivered_end_timing_pct"] = float(np.mean(ends))
     return {"row": row, "curves": {k: np.mean(v, axis=0) for k, v in curves.items()}}
