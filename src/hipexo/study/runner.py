@@ -34,6 +34,8 @@ from hipexo.study import layout as L
 from hipexo.study.protocol import REST, conditions_table, study_schedule, write_schedule
 from hipexo.study.trial_analysis import biomech_trial, metabolic_trial
 
+#: Bump when the per-trial analysis changes: caches made by another version are redone.
+CACHE_VERSION = 2
 PREDICTORS = ("desired", "delivered")
 ELIMINATIONS = ("hierarchical", "plain")
 
@@ -213,7 +215,8 @@ def _trial_tasks(root: Path, out: Path, schedule: pd.DataFrame, participants: pd
     tasks = []
     for _, row in trials.iterrows():
         key = {"root": str(root), "participant": row.participant, "condition": row.condition,
-               "duration_s": float(row.duration_s), **({"seed": seed} if cohort else {})}
+               "duration_s": float(row.duration_s), "version": CACHE_VERSION,
+               **({"seed": seed} if cohort else {})}
         task = {
             "root": str(root), "participant_id": row.participant, "condition": row.condition,
             "kind": row.kind, "participants": light, "info": info, "cache_key": key,
