@@ -107,10 +107,10 @@ def _same_process() -> list[Result]:
 
 def _log_row_cost() -> float:
     """Median cost of `ControlSession.log_row` (row assembly + ring push), us."""
-    from hipexo.runtime.session import ControlSession, SessionSpec, SharedBlock
+    from hipexo.runtime.session import ControlSession, SessionSpec, shared_block
 
     spec = SessionSpec(duration_s=5, rt_priority=None)
-    block = SharedBlock(spec)
+    block = shared_block(spec)
     session = ControlSession(spec, block)
     frame = session.device.read()
     cost = []

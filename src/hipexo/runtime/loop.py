@@ -5,7 +5,8 @@ Pacing
 Tick k is due at ``t0 + k T``. The loop sleeps (``time.sleep``, which on Linux is an absolute
 ``clock_nanosleep``) until ``spin_s`` before the deadline, then spins on
 ``time.monotonic_ns`` for the rest, so the wake-up jitter of the OS sleep does not reach the
-tick. Deadlines advance by exactly T from the first one, never from "now": a late tick does not
+tick; a sleep that overshoots the margin widens it (up to ``spin_max_s``), two calm seconds
+narrow it again. Deadlines advance by exactly T from the first one, never from "now": a late tick does not
 push the following ones back, so there is no drift. After a stall the loop catches up: up to
 ``max_catch_up`` missed deadlines run at once, back to back (a few-ms wake-up hiccup of a
 virtual machine then costs no tick, and the twin stays in real time); a longer stall skips the
@@ -50,8 +51,14 @@ from hipexo.config.defaults import CONTROL_DT_S
 from hipexo.runtime.timing import TimingSummary, summarise
 
 #: Default wake-up margin before a deadline, spent spinning (covers the OS sleep overshoot,
-#: typically 50-150 us on a loaded Linux VM) [choice, measured in docs/runtime.md].
+#: typically 50-150 us on a loaded Linux VM) [choice, measured in docs/runtime.md]; it widens
+#: up to DEFAULT_SPIN_MAX_S while sleeps overshoot it.
 DEFAULT_SPIN_S = 0.0004
+DEFAULT_SPIN_MAX_S = 0.0008
+_LATE_NS = 20_000  # a tick this late after a sleep: the sleep overshot the margin
+_SPIN_UP_NS = 100_000
+_SPIN_DOWN_NS = 25_000
+_CALM_TICKS = 2000
 #: GIL switch interval while the loop runs [choice].
 DEFAULT_SWITCH_INTERVAL_S = 1e-4
 #: Ticks of timing history kept when the run length is open-ended (10 min at 1 kHz).
@@ -160,7 +167,8 @@ class RealtimeLoop:
     period_s : nominal period T, s (default 1 ms).
     duration_s, max_ticks : stop after this long / this many ticks (whichever is given;
         neither = until `stop`).
-    spin_s : wake-up margin spent spinning before each deadline, s.
+    spin_s : wake-up margin spent spinning before each deadline, s (its minimum).
+    spin_max_s : the margin widens up to this while sleeps overshoot it (= spin_s: fixed).
     sleep_slice_s : longest single sleep, s (None: one sleep per tick).
     max_catch_up : missed deadlines run back to back after a stall; more are skipped.
     capacity : ticks of timing history kept (default: the run length, else 10 min); a longer
@@ -178,6 +186,7 @@ class RealtimeLoop:
         duration_s: float | None = None,
         max_ticks: int | None = None,
         spin_s: float = DEFAULT_SPIN_S,
+        spin_max_s: float = DEFAULT_SPIN_MAX_S,
         sleep_slice_s: float | None = None,
         max_catch_up: int = DEFAULT_MAX_CATCH_UP,
         capacity: int | None = None,
@@ -194,6 +203,8 @@ class RealtimeLoop:
         self.period_s = float(period_s)
         self.period_ns = int(round(period_s * 1e9))
         self.spin_ns = int(round(max(spin_s, 0.0) * 1e9))
+        self.spin_max_ns = int(round(max(spin_max_s, 0.0) * 1e9))
+        self.spin_now_ns = self.spin_ns
         self.slice_s = float(sleep_slice_s) if sleep_slice_s else 1.0
         self.max_catch_up = int(max_catch_up)
         self.cpu = cpu
@@ -290,9 +301,11 @@ class RealtimeLoop:
         hdr[3] = t0
         deadline = t0
         k = overruns = skipped = 0
+        spin_min, spin_max, calm = spin, max(self.spin_max_ns, spin), 0
         while k < self._stop_tick:
             now = mono()
             remaining = deadline - now
+            slept = remaining > spin
             while remaining > 0:
                 if remaining > spin:
                     sleep(min((remaining - spin) * 1e-9, slice_s))
@@ -302,7 +315,17 @@ class RealtimeLoop:
             end = mono()
             i = k % cap
             starts[i] = now
-            lates[i] = now - deadline
+            late = now - deadline
+            lates[i] = late
+            # Adaptive margin: a sleep that overshot the margin widens it at once, 2 s
+            # without one narrows it slowly (spinning costs CPU) [choice].
+            if slept and late > _LATE_NS:
+                spin, calm = min(spin + _SPIN_UP_NS, spin_max), 0
+            elif spin > spin_min:
+                calm += 1
+                if calm >= _CALM_TICKS:
+                    spin, calm = max(spin - _SPIN_DOWN_NS, spin_min), 0
+            self.spin_now_ns = spin
             comps[i] = end - now
             deadline += period
             if end > deadline:

@@ -28,35 +28,37 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig
 from hipexo.device.base import SensorFrame
-from hipexo.runtime.loop import DEFAULT_SPIN_S, RealtimeLoop, TickRecord
-from hipexo.runtime.ringlog import Ring
-
-#: Log columns of a run, in ring order: the controller's per-leg outputs (right then left, in
-#: the order of its `out` array, so one slice copies them), the sensor values, then the rest
-#: of what the controller read (its clock `device_t_s`, load-cell sample id, remote stop,
-#: heartbeat time), so that a log replays the control law exactly. Every standard signal of
-#: `hipexo.runtime.logfile` is among them.
-LOG_SIGNALS = (
-    [f"{name}_{leg}" for leg in "rl" for name in S.OUT_SIGNALS]
-    + [f"{base}_{leg}" for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")
-       for leg in "rl"]
-    + ["t_s", "device_t_s", "sample_id", "remote_stop", "heartbeat_t_s"]
+from hipexo.runtime.loop import DEFAULT_SPIN_MAX_S, DEFAULT_SPIN_S, RealtimeLoop
+from hipexo.runtime.shared import (
+    _DEV_T,
+    _HB,
+    _N_OUT2,
+    _RS,
+    _SID,
+    _T,
+    C_COMMAND,
+    C_REASON,
+    C_SILENT_S,
+    C_SIMULATED,
+    C_STATE,
+    C_UDP,
+    DONE,
+    FAILED,
+    GO,
+    LOG_SIGNALS,
+    R_DEVICE_LOST,
+    R_DURATION,
+    R_INTERRUPTED,
+    R_SUPERVISOR_LOST,
+    RAMP,
+    READY,
+    RUNNING,
+    STOP,
+    UDP_COUNTERS,
+    SharedBlock,
 )  # fmt: skip
-_N_OUT2 = 2 * S.N_OUT
-_T, _DEV_T, _SID, _RS, _HB = range(_N_OUT2 + 6, _N_OUT2 + 11)
-
-# control words (float64 slots of the shared block)
-C_COMMAND, C_STATE, C_REASON, C_PID, C_SIMULATED, C_SILENT_S = 0, 1, 2, 3, 4, 5
-C_UDP = 8  # device counters, see UDP_COUNTERS
-N_CONTROL = 24
-UDP_COUNTERS = ("frames", "lost", "out_of_order", "corrupt", "foreign", "clamped", "envelope_zeroed")
-GO, RAMP, STOP = 1, 2, 3  # commands (0 = wait)
-STARTING, READY, RUNNING, DONE, FAILED = 0, 1, 2, 3, 4  # states
-REASONS = {0: "", 1: "duration", 2: "interrupted", 3: "device-lost", 4: "supervisor-lost"}
-R_DURATION, R_INTERRUPTED, R_DEVICE_LOST, R_SUPERVISOR_LOST = 1, 2, 3, 4
 
 
 @dataclass
@@ -77,6 +79,7 @@ class SessionSpec:
     rt_priority: int | None = 50
     cpu: int | None = None
     spin_s: float = DEFAULT_SPIN_S
+    spin_max_s: float = DEFAULT_SPIN_MAX_S
     sleep_slice_s: float | None = None
     ring_capacity: int = 4096
     period_s: float = 0.001
@@ -89,34 +92,13 @@ class SessionSpec:
         return int((self.duration_s + self.ramp_down_s + 1.0) / self.period_s)
 
 
-class SharedBlock:
-    """The memory shared by the control process and its supervisor: control words, the ring
-    of log rows, the loop's timing record. `buffer` = any writable buffer of `nbytes(spec)`
-    bytes (a `multiprocessing` RawArray between processes, a bytearray within one)."""
+def shared_block(spec: SessionSpec, buffer=None) -> SharedBlock:
+    """The `SharedBlock` laid out for `spec` (in `buffer`, or in private memory)."""
+    return SharedBlock(spec.ring_capacity, spec.record_capacity, spec.period_s, buffer)
 
-    def __init__(self, spec: SessionSpec, buffer=None) -> None:
-        ring_bytes = Ring.nbytes(len(LOG_SIGNALS), spec.ring_capacity)
-        if buffer is None:
-            buffer = bytearray(self.nbytes(spec))
-        self.buffer = buffer
-        mv = memoryview(buffer).cast("B")
-        self.control = np.ndarray((N_CONTROL,), dtype=np.float64, buffer=mv[: 8 * N_CONTROL])
-        off = 8 * N_CONTROL
-        self.ring = Ring(len(LOG_SIGNALS), spec.ring_capacity, mv[off : off + ring_bytes])
-        off += ring_bytes
-        self.record = TickRecord(spec.record_capacity, spec.period_s, mv[off:])
 
-    @staticmethod
-    def nbytes(spec: SessionSpec) -> int:
-        return (
-            8 * N_CONTROL
-            + Ring.nbytes(len(LOG_SIGNALS), spec.ring_capacity)
-            + TickRecord.nbytes(spec.record_capacity)
-        )
-
-    def request(self, command: int) -> None:
-        """Supervisor side: GO, RAMP or STOP (a request never goes back to a milder one)."""
-        self.control[C_COMMAND] = max(self.control[C_COMMAND], command)
+def shared_nbytes(spec: SessionSpec) -> int:
+    return SharedBlock.nbytes(spec.ring_capacity, spec.record_capacity)
 
 
 def open_device(spec: SessionSpec):
@@ -262,7 +244,7 @@ class ControlSession:
             time.sleep(0.001)
         spec = self.spec
         self.loop = RealtimeLoop(
-            self.tick, period_s=spec.period_s, spin_s=spec.spin_s,
+            self.tick, period_s=spec.period_s, spin_s=spec.spin_s, spin_max_s=spec.spin_max_s,
             sleep_slice_s=spec.sleep_slice_s, record=self.block.record,
             cpu=spec.cpu, rt_priority=spec.rt_priority,
         )  # fmt: skip
@@ -281,29 +263,9 @@ class ControlSession:
             self._housekeeping(-1)
             c[C_STATE] = DONE
         return {
-            "os": self.loop.os_status,
+            "os": {**self.loop.os_status, "spin_final_ms": self.loop.spin_now_ns / 1e6},
             "device": self.device.stats() if hasattr(self.device, "stats") else {},
         }
-
-
-def _shared_file_dir() -> str:
-    """RAM-backed folder for the shared block where there is one (Linux /dev/shm)."""
-    import tempfile
-
-    return "/dev/shm" if os.path.isdir("/dev/shm") else tempfile.gettempdir()
-
-
-def create_shared_file(spec: SessionSpec) -> tuple[str, mmap.mmap]:
-    """A new zero-filled file of `SharedBlock.nbytes(spec)` bytes, mapped; (path, map)."""
-    import tempfile
-
-    nbytes = SharedBlock.nbytes(spec)
-    fd, path = tempfile.mkstemp(prefix="hipexo-run-", suffix=".shm", dir=_shared_file_dir())
-    try:
-        os.ftruncate(fd, nbytes)
-        return path, mmap.mmap(fd, nbytes)
-    finally:
-        os.close(fd)
 
 
 def child_command(shared_path: str, supervisor_pid: int) -> list[str]:
@@ -323,9 +285,9 @@ def control_main() -> None:
     os.dup2(2, 1)
     spec = pickle.loads(sys.stdin.buffer.read())
     with open(shared_path, "r+b") as fh:
-        buffer = mmap.mmap(fh.fileno(), SharedBlock.nbytes(spec))
+        buffer = mmap.mmap(fh.fileno(), shared_nbytes(spec))
     os.unlink(shared_path)
-    block = SharedBlock(spec, buffer)
+    block = shared_block(spec, buffer)
     received = []
 
     def on_signal(signum, frame):

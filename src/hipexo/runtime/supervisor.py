@@ -30,6 +30,7 @@ import numpy as np
 from hipexo.control import safety
 from hipexo.errors import InputError
 from hipexo.runtime import session as X
+from hipexo.runtime import shared as M
 from hipexo.runtime.logfile import read_log
 from hipexo.runtime.ringlog import LogWriter
 from hipexo.runtime.timing import TimingSummary
@@ -69,12 +70,12 @@ def fault_events(signals: dict[str, np.ndarray]) -> list[dict]:
     return sorted(events, key=lambda e: (e["t_s"], e["leg"]))
 
 
-def status(block: X.SharedBlock) -> dict:
+def status(block: M.SharedBlock) -> dict:
     """A snapshot for the live display: the newest log row, loop timing, counters."""
     ring = block.ring
     n = ring.written
     row = ring.rows[(n - 1) % ring.capacity] if n else np.zeros(ring.n_cols)
-    col = {name: j for j, name in enumerate(X.LOG_SIGNALS)}
+    col = {name: j for j, name in enumerate(M.LOG_SIGNALS)}
     legs = {}
     for leg in ("r", "l"):
         code = int(row[col[f"fault_{leg}"]])
@@ -98,17 +99,17 @@ def status(block: X.SharedBlock) -> dict:
         "skipped": rec.skipped,
         "rows": n,
         "dropped": ring.dropped,
-        "state": int(c[X.C_STATE]),
-        "ending": X.REASONS.get(int(c[X.C_REASON]), ""),
-        "device": {k: int(c[X.C_UDP + i]) for i, k in enumerate(X.UDP_COUNTERS)},
-        "silent_s": float(c[X.C_SILENT_S]),
+        "state": int(c[M.C_STATE]),
+        "ending": M.REASONS.get(int(c[M.C_REASON]), ""),
+        "device": {k: int(c[M.C_UDP + i]) for i, k in enumerate(M.UDP_COUNTERS)},
+        "silent_s": float(c[M.C_SILENT_S]),
     }
 
 
 class _Signals:
     """SIGINT/SIGTERM -> ramp-down request, a second one -> stop now (main thread only)."""
 
-    def __init__(self, block: X.SharedBlock):
+    def __init__(self, block: M.SharedBlock):
         self.block, self.count, self.saved = block, 0, {}
 
     def __enter__(self):
@@ -119,18 +120,18 @@ class _Signals:
 
     def _handle(self, signum, frame):
         self.count += 1
-        self.block.request(X.RAMP if self.count == 1 else X.STOP)
+        self.block.request(M.RAMP if self.count == 1 else M.STOP)
 
     def __exit__(self, *exc):
         for sig, handler in self.saved.items():
             signal.signal(sig, handler)
 
 
-def _thread_main(spec: X.SessionSpec, block: X.SharedBlock, results: list) -> None:
+def _thread_main(spec: X.SessionSpec, block: M.SharedBlock, results: list) -> None:
     try:
         results.append(X.ControlSession(spec, block).run())
     except BaseException as exc:  # noqa: BLE001 - reported by supervise
-        block.control[X.C_STATE] = X.FAILED
+        block.control[M.C_STATE] = M.FAILED
         results.append(X.failure(exc))
 
 
@@ -141,14 +142,14 @@ class _Worker:
         self.in_thread = in_thread
         self._results: list = []
         if in_thread:
-            self.block = X.SharedBlock(spec)
+            self.block = X.shared_block(spec)
             self._thread = threading.Thread(
                 target=_thread_main, args=(spec, self.block, self._results), daemon=True
             )
             self._thread.start()
             return
-        self.path, buffer = X.create_shared_file(spec)
-        self.block = X.SharedBlock(spec, buffer)
+        self.path, buffer = M.create_shared_file(X.shared_nbytes(spec))
+        self.block = X.shared_block(spec, buffer)
         self._proc = subprocess.Popen(
             X.child_command(self.path, os.getpid()), stdin=subprocess.PIPE, stdout=subprocess.PIPE
         )
@@ -214,42 +215,42 @@ def supervise(
     c = block.control
     with _Signals(block) as sigs, contextlib.ExitStack() as stack:
         stack.callback(worker.cleanup)
-        while c[X.C_STATE] == X.STARTING and worker.alive():
+        while c[M.C_STATE] == M.STARTING and worker.alive():
             if time.monotonic() - t_start > start_timeout_s:
-                block.request(X.STOP)
+                block.request(M.STOP)
                 raise RuntimeError(f"the control {what} did not start in {start_timeout_s:g} s")
             time.sleep(0.005)
-        if c[X.C_STATE] != X.READY:
+        if c[M.C_STATE] != M.READY:
             worker.join(5.0)
             _raise_failure(worker.result(), what)
-        simulated = bool(c[X.C_SIMULATED])
+        simulated = bool(c[M.C_SIMULATED])
         # t0_monotonic_ns: the loop's first deadline on the system-wide monotonic clock
         # (t_s = 0), filled in once the loop has started
         attrs = {"device": spec.device, "isolation": what, "t0_monotonic_ns": np.int64(0)}
-        writer = LogWriter(log_path, X.LOG_SIGNALS, block.ring, simulated=simulated,
+        writer = LogWriter(log_path, M.LOG_SIGNALS, block.ring, simulated=simulated,
                            config=config, attrs=attrs).start()  # fmt: skip
         startup_s = time.monotonic() - t_start
         if sigs.count:
-            block.request(X.RAMP)
-        block.request(X.GO)
+            block.request(M.RAMP)
+        block.request(M.GO)
         try:
             t0_known = False
-            while worker.alive() and c[X.C_STATE] != X.DONE:
+            while worker.alive() and c[M.C_STATE] != M.DONE:
                 time.sleep(status_interval_s)
                 if not t0_known and block.record.header[3]:
                     writer.update_attrs({"t0_monotonic_ns": np.int64(block.record.header[3])})
                     t0_known = True
-                if on_status is not None and c[X.C_STATE] == X.RUNNING:
+                if on_status is not None and c[M.C_STATE] == M.RUNNING:
                     on_status(status(block))
             worker.join(spec.ramp_down_s + 5.0)
         finally:
             if worker.alive():  # never leave a control loop running behind us
-                block.request(X.STOP)
+                block.request(M.STOP)
                 worker.join(2.0)
             result = worker.result()
             timing = block.record.summary()
             start, late, comp = block.record.arrays()
-            reason = X.REASONS.get(int(c[X.C_REASON]), "") or "stopped"
+            reason = M.REASONS.get(int(c[M.C_REASON]), "") or "stopped"
             log = writer.close(
                 attrs={
                     "stop_reason": reason,
