@@ -36,6 +36,9 @@ from hipexo.runtime import logfile
 DEFAULT_FLUSH_INTERVAL_S = 0.05
 #: Default ring capacity in rows: 4 s at 1 kHz, far more than a writer falls behind [choice].
 DEFAULT_CAPACITY = 4096
+#: HDF5 chunk length, rows: every flush rewrites the last, partly filled chunk of each signal,
+#: so small chunks keep a flush small (2 KB per signal) [choice].
+CHUNK_ROWS = 256
 _WRITTEN, _READ, _DROPPED = 0, 1, 2
 
 
@@ -158,7 +161,7 @@ class LogWriter:
         self._ids = []
         for name in self.names:
             ds = self._f.create_dataset(
-                name, shape=(0,), maxshape=(None,), chunks=(1024,), dtype=_flag_dtype(name)
+                name, shape=(0,), maxshape=(None,), chunks=(CHUNK_ROWS,), dtype=_flag_dtype(name)
             )
             ds.attrs["description"] = logfile.signal_unit(name)
             self._ids.append((ds.id, ds.dtype))
