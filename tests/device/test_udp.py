@@ -134,6 +134,22 @@ def test_silence_repeats_the_sample_id_and_zeroes_commands(pair):
     assert dev.counts["envelope_zeroed"] == 1
 
 
+def test_resync_keeps_only_the_newest_queued_frame(pair):
+    peer, dev = pair
+    _connect(peer, dev)
+    for seq in range(5, 10):  # queued while the loop was not running; 2-4 never sent
+        peer.send(seq, force=(float(seq), 0.0))
+    _settle()
+    assert dev.resync() == 5
+    f = dev.read()
+    assert f.cable_force_n[0] == 9.0 and f.sample_id == 9
+    peer.send(10)
+    _settle()
+    dev.read()
+    c = dev.counts
+    assert c["lost"] == 0 and c["out_of_order"] == 0 and c["backlog_dropped"] == 5
+
+
 @pytest.mark.parametrize(
     "velocity, frame_kw, expected",
     [

@@ -122,7 +122,7 @@ class UdpDevice(Device):
         self.counts = dict.fromkeys(
             (
                 "received", "frames", "lost", "out_of_order", "corrupt", "foreign",
-                "unexpected", "resyncs", "commands", "clamped", "envelope_zeroed",
+                "unexpected", "resyncs", "backlog_dropped", "commands", "clamped", "envelope_zeroed",
                 "send_errors",
             ),
             0,
@@ -163,19 +163,31 @@ class UdpDevice(Device):
             "(is the device, or `hipexo emulate`, running on that port?)"
         )
 
-    def discard_backlog(self) -> int:
-        """Drop every datagram waiting in the socket (frames queued while the loop was not
-        yet running) and restart the sequence check; returns how many were dropped."""
-        n = 0
+    def resync(self) -> int:
+        """Start afresh from the newest frame waiting in the socket: everything queued
+        before it (e.g. while the loop was not yet running) is dropped without counting as
+        lost, the newest valid frame becomes the current one. Returns datagrams drained."""
+        now = time.monotonic_ns()
+        n, newest = 0, None
         while True:
             try:
-                self.sock.recvfrom(2048)
-                n += 1
+                data, addr = self.sock.recvfrom(2048)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 continue
-        self._last_seq = None
+            n += 1
+            try:
+                pkt = P.decode(data)
+            except P.ProtocolError:
+                continue
+            if addr[:2] == self.remote and isinstance(pkt, P.Frame):
+                if newest is None or P.seq_delta(pkt.seq, newest.seq) > 0:
+                    newest = pkt
+        if newest is not None:
+            self._last_seq = newest.seq
+            self._accept(newest, now)
+        self.counts["backlog_dropped"] += n
         return n
 
     # -- Device -------------------------------------------------------------------------

@@ -254,8 +254,8 @@ class ControlSession:
         c[C_STATE] = RUNNING
         gc.collect()
         gc.freeze()  # the imports' objects: no full collection scans them mid-run
-        if hasattr(self.device, "discard_backlog"):
-            self.device.discard_backlog()  # frames queued before the start are stale
+        if hasattr(self.device, "resync"):
+            self.device.resync()  # frames queued before the start: keep only the newest
         try:
             self.loop.run()
         finally:
