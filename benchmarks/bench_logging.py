@@ -91,7 +91,7 @@ def _same_process() -> list[Result]:
         mine = _hipexo_ringlog(Path(tmp))
         try:
             ref = _osl_logger(Path(tmp))
-        except ImportError as exc:
+        except Exception as exc:  # noqa: BLE001 - any failure of the reference: say so, go on
             return [Result("log call per tick, median (RingLog)", mine["median_us"], "us",
                            goal=f"reference unavailable: {exc} (pip install --no-deps opensourceleg)")]  # fmt: skip
     out = []

@@ -93,7 +93,7 @@ def _compare(label: str) -> list[Result]:
     try:
         refs["SoftRealtimeLoop"] = _osl_loop(False)
         refs["SoftRealtimeLoop(original phase)"] = _osl_loop(True)
-    except ImportError as exc:
+    except Exception as exc:  # noqa: BLE001 - any failure of the reference: say so, go on
         out.append(Result(f"loop [{label}] opensourceleg", float("nan"), "",
                           goal=f"reference unavailable: {exc} (pip install --no-deps opensourceleg)"))  # fmt: skip
     for key, unit, goal in (
