@@ -182,6 +182,12 @@ class _Worker:
                                 "kind": "internal", "message": ""}  # fmt: skip
         return self._result
 
+    def kill(self) -> None:
+        """Last resort for a control process that ignored STOP (a thread cannot be killed)."""
+        if not self.in_thread and self._proc.poll() is None:
+            self._proc.kill()
+            self._proc.wait(5.0)
+
     def cleanup(self) -> None:
         if not self.in_thread:  # the child unlinks the file once mapped; this is for failures
             with contextlib.suppress(FileNotFoundError):
@@ -247,6 +253,7 @@ def supervise(
             if worker.alive():  # never leave a control loop running behind us
                 block.request(M.STOP)
                 worker.join(2.0)
+                worker.kill()  # hung: the device's own watchdog stops the motor (100 ms)
             result = worker.result()
             timing = block.record.summary()
             start, late, comp = block.record.arrays()
