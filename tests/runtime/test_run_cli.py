@@ -166,16 +166,23 @@ def test_kill_9_of_run_leaves_a_log_missing_at_most_100_ms(tmp_path):
         assert (t_kill - last_ns) / 1e6 <= 100.0
         assert np.all(np.diff(data["device_t_s"]) > 0)  # a consistent prefix, no torn rows
         # the orphaned control process notices, ramps down and stops the motor by itself
+        control_pid = int(attrs["control_pid"])
         t_end = time.monotonic() + 10
-        pattern = f"control_main.*{proc.pid}"
-        while time.monotonic() < t_end:
-            alive = subprocess.run(["pgrep", "-f", pattern], capture_output=True).returncode == 0
-            if not alive:
-                break
+        while time.monotonic() < t_end and _running(control_pid):
             time.sleep(0.1)
-        assert not alive, "the control process outlived its supervisor"
+        assert not _running(control_pid), "the control process outlived its supervisor"
     finally:
-        subprocess.run(["pkill", "-9", "-f", f"control_main.*{proc.pid}"], capture_output=True)
+        if proc.poll() is None:
+            proc.kill()
+
+
+def _running(pid: int) -> bool:
+    """True while `pid` exists and is not a zombie (an orphan's exit may stay unreaped)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
 
 
 def test_udp_bad_packets_are_counted_and_never_acted_on(tmp_path):

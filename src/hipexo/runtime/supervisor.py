@@ -157,6 +157,11 @@ class _Worker:
         self._proc.stdin.close()
         self._result: dict | None = None
 
+    @property
+    def pid(self) -> int:
+        """Process id of the control loop (this process's for a thread)."""
+        return os.getpid() if self.in_thread else self._proc.pid
+
     def alive(self) -> bool:
         return self._thread.is_alive() if self.in_thread else self._proc.poll() is None
 
@@ -232,7 +237,8 @@ def supervise(
         simulated = bool(c[M.C_SIMULATED])
         # t0_monotonic_ns: the loop's first deadline on the system-wide monotonic clock
         # (t_s = 0), filled in once the loop has started
-        attrs = {"device": spec.device, "isolation": what, "t0_monotonic_ns": np.int64(0)}
+        attrs = {"device": spec.device, "isolation": what, "t0_monotonic_ns": np.int64(0),
+                 "control_pid": np.int64(worker.pid)}  # fmt: skip
         writer = LogWriter(log_path, M.LOG_SIGNALS, block.ring, simulated=simulated,
                            config=config, attrs=attrs).start()  # fmt: skip
         startup_s = time.monotonic() - t_start
