@@ -153,3 +153,9 @@ STEP_WIDTH_M = 0.12  # lateral distance between the feet's COP lines [choice]
 FOOT_LENGTH_M = 0.25  # COP travel heel to toe over stance [choice]
 BIOMECH_WINDOW_S = 30.0  # GRF/moments/exo force kept for the final 30 s of each trial [choice]
 STUDY_WORKERS = 2  # processes running trials in parallel [choice]
+
+# --- real-time runtime [choice, docs/runtime.md] -------------------------------------------
+RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stops the motor
+DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
+DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
+LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)

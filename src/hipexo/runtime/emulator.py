@@ -20,13 +20,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from hipexo.config.defaults import CONTROL_DT_S, MOTOR_V_MAX_M_PER_S
+from hipexo.config.defaults import CONTROL_DT_S, DEVICE_COMMAND_TIMEOUT_S, MOTOR_V_MAX_M_PER_S
 from hipexo.device import protocol as P
 from hipexo.device.base import Device
 from hipexo.runtime.loop import RealtimeLoop
 
 #: No valid command for this long and the emulated motor stops on its own [choice].
-COMMAND_TIMEOUT_S = 0.100
+COMMAND_TIMEOUT_S = DEVICE_COMMAND_TIMEOUT_S
 HARMFUL_FORCE_N = 5000.0
 
 

@@ -30,10 +30,11 @@ import h5py
 import numpy as np
 from h5py import h5s
 
+from hipexo.config.defaults import LOG_FLUSH_INTERVAL_S
 from hipexo.runtime import logfile
 
 #: Default writer wake-up interval, s: half the 100 ms a killed run may lose [choice].
-DEFAULT_FLUSH_INTERVAL_S = 0.05
+DEFAULT_FLUSH_INTERVAL_S = LOG_FLUSH_INTERVAL_S
 #: Default ring capacity in rows: 4 s at 1 kHz, far more than a writer falls behind [choice].
 DEFAULT_CAPACITY = 4096
 #: HDF5 chunk length, rows: every flush rewrites the last, partly filled chunk of each signal,

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hipexo.config.defaults import DEVICE_LOST_S, RAMP_DOWN_S
 from hipexo.control.config import ControllerConfig
 from hipexo.device.base import SensorFrame
 from hipexo.runtime.loop import DEFAULT_SPIN_MAX_S, DEFAULT_SPIN_S, RealtimeLoop
@@ -73,8 +74,8 @@ class SessionSpec:
     bind: str | None = None
     inject: str | None = None
     inject_at_s: float | None = None
-    ramp_down_s: float = 0.5
-    device_lost_s: float = 0.5
+    ramp_down_s: float = RAMP_DOWN_S
+    device_lost_s: float = DEVICE_LOST_S
     connect_timeout_s: float = 2.0
     rt_priority: int | None = 50
     cpu: int | None = None
