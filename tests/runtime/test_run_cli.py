@@ -272,6 +272,17 @@ def test_run_rejects_bad_input_with_one_line(args, capsys):
     assert err.count("\n") == 1 and err.startswith("hipexo: error:"), err
 
 
+@pytest.mark.parametrize(
+    "args", [["--port", "70000"], ["--corrupt-rate", "2"], ["--duration", "0"]]
+)
+def test_emulate_rejects_bad_input_with_one_line(args, capsys, tmp_path):
+    from hipexo.cli import main
+
+    assert main(["emulate", *args, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("hipexo: error:"), err
+
+
 def test_no_device_listening_is_a_one_line_error(tmp_path):
     import socket
 
