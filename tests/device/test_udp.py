@@ -134,16 +134,21 @@ def test_silence_repeats_the_sample_id_and_zeroes_commands(pair):
     assert dev.counts["envelope_zeroed"] == 1
 
 
-def test_resync_keeps_only_the_newest_queued_frame(pair):
+def test_resync_drops_the_backlog_and_takes_the_next_fresh_frame(pair):
+    import threading
+
     peer, dev = pair
     _connect(peer, dev)
     for seq in range(5, 10):  # queued while the loop was not running; 2-4 never sent
         peer.send(seq, force=(float(seq), 0.0))
     _settle()
+    sender = threading.Timer(0.03, lambda: peer.send(20, force=(20.0, 0.0)))
+    sender.start()
     assert dev.resync() == 5
+    sender.join()
     f = dev.read()
-    assert f.cable_force_n[0] == 9.0 and f.sample_id == 9
-    peer.send(10)
+    assert f.cable_force_n[0] == 20.0 and f.sample_id == 20
+    peer.send(21)
     _settle()
     dev.read()
     c = dev.counts

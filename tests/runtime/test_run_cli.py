@@ -217,12 +217,15 @@ def test_silent_device_faults_to_zero_command_and_ends_the_run(tmp_path):
     data, attrs = read_log(res["log"])
     assert attrs["complete"] == 1
     t, sid = data["t_s"], data["sample_id"]
-    last_new = t[np.flatnonzero(np.diff(sid) != 0)[-1] + 1]  # last frame with a new sample
+    t_new = t[np.flatnonzero(np.diff(sid) != 0) + 1]  # rows with a new load-cell sample
+    last_new = t_new[-1]
     stale = [f for f in res["faults"] if f["code"] == safety.SENSOR_STALE]
     assert stale, res["faults"]
     t_fault = min(f["t_s"] for f in stale)
-    # the stale-sensor fault latches 5 ms after the last new sample (slack for a VM hiccup)
-    assert 0.004 <= t_fault - last_new <= 0.012
+    # the stale-sensor fault latches 5 ms after the last new sample before it (slack for a
+    # VM hiccup; on a busy VM the emulator itself may stall > 5 ms before going silent, and
+    # that latches the same fault earlier)
+    assert 0.004 <= t_fault - t_new[t_new <= t_fault][-1] <= 0.012
     k = np.searchsorted(t, t_fault)
     for leg in "rl":
         assert np.all(data[f"velocity_cmd_m_per_s_{leg}"][k:] == 0.0)

@@ -163,31 +163,27 @@ class UdpDevice(Device):
             "(is the device, or `hipexo emulate`, running on that port?)"
         )
 
-    def resync(self) -> int:
-        """Start afresh from the newest frame waiting in the socket: everything queued
-        before it (e.g. while the loop was not yet running) is dropped without counting as
-        lost, the newest valid frame becomes the current one. Returns datagrams drained."""
-        now = time.monotonic_ns()
-        n, newest = 0, None
+    def resync(self, timeout_s: float = 0.1) -> int:
+        """Start afresh: drop every datagram queued in the socket (e.g. while the loop was
+        not yet running: old, and the newest may be missing if the queue overflowed), then
+        take the next frame that arrives (within `timeout_s`) as the current one, without
+        counting the gap as lost. Returns the datagrams dropped."""
+        n = 0
         while True:
             try:
-                data, addr = self.sock.recvfrom(2048)
+                self.sock.recvfrom(2048)
+                n += 1
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 continue
-            n += 1
-            try:
-                pkt = P.decode(data)
-            except P.ProtocolError:
-                continue
-            if addr[:2] == self.remote and isinstance(pkt, P.Frame):
-                if newest is None or P.seq_delta(pkt.seq, newest.seq) > 0:
-                    newest = pkt
-        if newest is not None:
-            self._last_seq = newest.seq
-            self._accept(newest, now)
         self.counts["backlog_dropped"] += n
+        self._last_seq = None
+        t_end = time.monotonic() + timeout_s
+        frames = self.counts["frames"]
+        while self.counts["frames"] == frames and time.monotonic() < t_end:
+            time.sleep(0.0002)
+            self.read()
         return n
 
     # -- Device -------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from hipexo.runtime.loop import RealtimeLoop
 #: No valid command for this long and the emulated motor stops on its own [choice].
 COMMAND_TIMEOUT_S = DEVICE_COMMAND_TIMEOUT_S
 HARMFUL_FORCE_N = 5000.0
+EMULATOR_SPIN_S = 0.0002  # [choice]
 
 
 @dataclass
@@ -216,8 +217,11 @@ class DeviceEmulator:
     ) -> dict:
         """Serve until `duration_s` (None: until the loop is stopped, e.g. by a signal
         handler given the loop through `on_loop(loop)`). Returns the summary."""
+        # A smaller spin margin than the controller's: the host tolerates ms of frame jitter
+        # (its stale limit is 5 ms), and on a shared machine the CPU is better left to it.
         loop = RealtimeLoop(
-            self.tick, period_s=period_s, duration_s=duration_s, rt_priority=rt_priority
+            self.tick, period_s=period_s, duration_s=duration_s, rt_priority=rt_priority,
+            spin_s=EMULATOR_SPIN_S, spin_max_s=2 * EMULATOR_SPIN_S,
         )
         if on_loop is not None:
             on_loop(loop)
@@ -231,6 +235,8 @@ class DeviceEmulator:
             "served_s": timing.duration_s,
             "mean_rate_hz": timing.mean_rate_hz,
             "period_p99_error_ms": timing.period_p99_error_ms,
+            "period_max_ms": timing.period_max_ms,
+            "overruns": timing.overruns,
             "counts": dict(self.counts),
             "injection": asdict(self.inj),
             "silent_from_s": self.silent_from_s,

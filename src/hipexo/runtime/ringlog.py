@@ -125,8 +125,11 @@ class LogWriter:
     path : the .h5 file (created, overwritten).
     names : signal name of each ring column (units in the name, `logfile` conventions).
     ring : the ring the loop pushes into.
-    flush_interval_s : writer wake-up interval, s.
+    flush_interval_s : writer period, s (on absolute deadlines: a slow flush does not
+        push the next one back).
     simulated, config, attrs : root attributes (`hipexo.runtime.logfile`).
+    rt_priority : optional SCHED_FIFO priority of the writer thread (best effort): a busy
+        machine then cannot starve the crash-safety flushes. Keep it below the loop's.
     """
 
     def __init__(
@@ -139,6 +142,7 @@ class LogWriter:
         simulated: bool,
         config: dict | None = None,
         attrs: dict | None = None,
+        rt_priority: int | None = None,
     ) -> None:
         if len(names) != ring.n_cols or len(set(names)) != len(names):
             raise ValueError("one distinct signal name per ring column is needed")
@@ -149,6 +153,8 @@ class LogWriter:
         self.n_written = 0
         self.flushes = 0
         self.flush_max_s = 0.0
+        self.rt_priority = rt_priority
+        self.os_status: dict = {}
         self.error: BaseException | None = None
         self._late_attrs: dict = {}
         self._stop = threading.Event()
@@ -175,9 +181,18 @@ class LogWriter:
         return self
 
     def _run(self) -> None:
+        if self.rt_priority is not None:
+            from hipexo.runtime.loop import apply_os_tuning
+
+            self.os_status = apply_os_tuning(None, self.rt_priority)
         try:
-            while not self._stop.wait(self.flush_interval_s):
+            deadline = time.monotonic()
+            while True:
+                deadline += self.flush_interval_s
+                if self._stop.wait(max(deadline - time.monotonic(), 0.0)):
+                    break
                 self.drain()
+                deadline = max(deadline, time.monotonic() - self.flush_interval_s)
         except BaseException as exc:  # noqa: BLE001 - reported by close()
             self.error = exc
 

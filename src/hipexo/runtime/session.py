@@ -233,6 +233,8 @@ class ControlSession:
     def run(self, wait_for_go_s: float = 60.0) -> dict:
         """Wait for GO, run until the session ends, stop the device. Returns the result."""
         c = self.block.control
+        gc.collect()
+        gc.freeze()  # the imports' objects: no full collection scans them mid-run
         c[C_STATE] = READY
         t_end = time.monotonic() + wait_for_go_s
         while c[C_COMMAND] < GO:
@@ -253,10 +255,8 @@ class ControlSession:
             self.loop.stop()
             c[C_REASON] = R_INTERRUPTED
         c[C_STATE] = RUNNING
-        gc.collect()
-        gc.freeze()  # the imports' objects: no full collection scans them mid-run
         if hasattr(self.device, "resync"):
-            self.device.resync()  # frames queued before the start: keep only the newest
+            self.device.resync()  # frames queued before the start are old: wait for a fresh one
         try:
             self.loop.run()
         finally:

@@ -239,8 +239,11 @@ def supervise(
         # (t_s = 0), filled in once the loop has started
         attrs = {"device": spec.device, "isolation": what, "t0_monotonic_ns": np.int64(0),
                  "control_pid": np.int64(worker.pid)}  # fmt: skip
+        # the writer gets real-time priority too (below the loop's): the crash-safety
+        # flushes must not starve behind a busy machine
+        writer_rt = max(1, spec.rt_priority // 5) if spec.rt_priority else None
         writer = LogWriter(log_path, M.LOG_SIGNALS, block.ring, simulated=simulated,
-                           config=config, attrs=attrs).start()  # fmt: skip
+                           config=config, attrs=attrs, rt_priority=writer_rt).start()  # fmt: skip
         startup_s = time.monotonic() - t_start
         if sigs.count:
             block.request(M.RAMP)
