@@ -6,8 +6,8 @@ Tick k is due at ``t0 + k T``. The loop sleeps (``time.sleep``, which on Linux i
 ``clock_nanosleep``) until ``spin_s`` before the deadline, then spins on
 ``time.monotonic_ns`` for the rest, so the wake-up jitter of the OS sleep does not reach the
 tick; a sleep that overshoots the margin widens it (up to ``spin_max_s``), two calm seconds
-narrow it again. Deadlines advance by exactly T from the first one, never from "now": a late tick does not
-push the following ones back, so there is no drift. After a stall the loop catches up: up to
+narrow it again. Deadlines advance by exactly T from the first one, never from "now": a late
+tick does not push the following ones back, so there is no drift. After a stall the loop catches up: up to
 ``max_catch_up`` missed deadlines run at once, back to back (a few-ms wake-up hiccup of a
 virtual machine then costs no tick, and the twin stays in real time); a longer stall skips the
 deadlines already passed (counted in ``skipped``) rather than replaying a long burst of
@@ -20,9 +20,11 @@ deadline. `summary()` turns them into a `TimingSummary` (`hipexo.runtime.timing`
 Threads
 -------
 `start()` runs the loop in its own thread (`run()` in the calling one). While it runs the
-interpreter's GIL switch interval is lowered (default 100 us, restored afterwards): another
-Python thread (the log writer, a terminal display) then hands the GIL back within ~0.1 ms
-instead of the default 5 ms. Optional, best effort and never required: CPU affinity
+interpreter's GIL switch interval is lowered (default 100 us, restored afterwards): the loop
+then asks another Python thread (a log writer, a terminal display) for the GIL back after
+0.1 ms instead of 5 ms. The hand-over still costs a thread wake-up, which on a busy virtual
+machine can take a millisecond: for the tightest timing give the loop a process of its own,
+as `hipexo run` does (`hipexo.runtime.supervisor`). Optional, best effort and never required: CPU affinity
 (``os.sched_setaffinity``), real-time priority (``SCHED_FIFO``) and a 1 us timer slack
 (``prctl``, Linux); what was applied is reported in ``os_status``.
 
