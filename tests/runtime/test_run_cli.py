@@ -142,6 +142,29 @@ def test_run_sim_replays_the_control_law_and_ctrl_c_ramps_down(tmp_path):
     assert res["period_p99_error_ms"] == pytest.approx(np.percentile(period_err_ms, 99))
 
 
+def test_sigterm_to_the_supervisor_alone_stops_cleanly(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _hipexo("run", "--device", "sim", "--duration", "30", "--json", "--out", str(out)),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        _, attrs = _wait_log(out / "run.h5", lambda d, a: len(d["t_s"]) > 300)
+        t_sig = time.monotonic_ns()
+        proc.send_signal(signal.SIGTERM)  # e.g. a service manager stopping the session
+        stdout, stderr = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stderr
+    res = json.loads(stdout)
+    assert res["stop_reason"] == "interrupted"
+    data, attrs = read_log(res["log"])
+    assert attrs["complete"] == 1
+    # the ramp-down ran (0.5 s) after the signal, then the loop stopped
+    assert 0.45 <= data["t_s"][-1] - (t_sig - attrs["t0_monotonic_ns"]) / 1e9 <= 1.5
+
+
 def _timing(path):
     import h5py
 
