@@ -9,80 +9,16 @@ torque over the stride, mean +- SD) under `--out`.
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import typer
 
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
+from hipexo.commands.configs import build_configs, configs_from  # noqa: F401 (used by run/emulate)
 from hipexo.config import defaults as D
+from hipexo.config.files import read_config_file  # noqa: F401 (used by run/emulate)
 from hipexo.errors import InputError
-
-
-def _one_line(exc: Exception, where: str) -> InputError:
-    """A pydantic ValidationError (or ValueError) as a one-line InputError."""
-    errors = getattr(exc, "errors", None)
-    if callable(errors):
-        parts = []
-        for e in errors():
-            loc = ".".join(str(x) for x in e.get("loc", ()) if x != "__root__")
-            msg = e.get("msg", "invalid").removeprefix("Value error, ")
-            parts.append(f"{loc}: {msg}" if loc else msg)
-        return InputError(f"{where}: {'; '.join(parts)}")
-    return InputError(f"{where}: {exc}")
-
-
-def read_config_file(path: Path) -> dict:
-    """Parse a TOML/JSON config into a dict; InputError (one line) when unreadable."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such config file")
-    text = path.read_bytes()
-    try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = tomllib.loads(text.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'TOML'} ({exc})") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: the config must be a table/object")
-    unknown = set(data) - {"controller", "twin", "duration_s", "seed"}
-    if unknown:
-        raise InputError(f"{path}: unknown key(s) {', '.join(sorted(unknown))} "
-                         "(expected controller, twin, duration_s, seed)")
-    return data
-
-
-def build_configs(file_cfg: dict, flags: dict, where: str):
-    """(ControllerConfig, TwinConfig) from a config dict with flag overrides (None = unset)."""
-    from pydantic import ValidationError
-
-    from hipexo.control.config import ControllerConfig
-    from hipexo.twin.config import TwinConfig
-
-    ctrl = dict(file_cfg.get("controller") or {})
-    prof = dict(ctrl.pop("profile", None) or {})
-    twin = dict(file_cfg.get("twin") or {})
-    for key, field in (("onset", "onset_pct"), ("peak", "peak_pct"), ("end_timing", "end_pct"),
-                       ("magnitude", "magnitude_nm_per_kg")):
-        if flags.get(key) is not None:
-            prof[field] = flags[key]
-    for key, field in (("mass", "body_mass_kg"), ("kp", "kp"), ("ki", "ki"), ("kd", "kd")):
-        if flags.get(key) is not None:
-            ctrl[field] = flags[key]
-    if flags.get("stiffness") is not None:
-        twin["spring_stiffness_n_per_m"] = flags["stiffness"]
-    try:
-        cc = ControllerConfig(**ctrl, profile=prof)
-    except (ValidationError, ValueError, TypeError) as exc:
-        raise _one_line(exc, f"{where} controller") from None
-    try:
-        tc = TwinConfig(**twin)
-    except (ValidationError, ValueError, TypeError) as exc:
-        raise _one_line(exc, f"{where} twin") from None
-    return cc, tc
 
 
 def plot_torque(result, path: Path, title: str = "") -> Path:
@@ -155,11 +91,9 @@ def simulate(
     from hipexo.twin.faults import check_kind
     from hipexo.twin.trial import run_trial
 
-    file_cfg = read_config_file(config) if config is not None else {}
-    where = str(config) if config is not None else "flags"
-    flags = dict(onset=onset, peak=peak, end_timing=end_timing, magnitude=magnitude, mass=mass,
-                 kp=kp, ki=ki, kd=kd, stiffness=stiffness)
-    cc, tc = build_configs(file_cfg, flags, where)
+    file_cfg, cc, tc = configs_from(config, onset=onset, peak=peak, end_timing=end_timing,
+                                    magnitude=magnitude, mass=mass, kp=kp, ki=ki, kd=kd,
+                                    stiffness=stiffness)
     duration_s = duration if duration is not None else file_cfg.get("duration_s", 60.0)
     seed_n = seed if seed is not None else file_cfg.get("seed", 0)
     # every 1 kHz signal is kept in memory (~0.6 MB per simulated second at peak)

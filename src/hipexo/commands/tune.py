@@ -24,22 +24,14 @@ def tune(
     import pandas as pd
     from rich.progress import Progress
 
-    from hipexo.config.files import build_model, load_section
-    from hipexo.control.config import ControllerConfig, ProfileParams
+    from hipexo.commands.configs import configs_from
     from hipexo.errors import InputError
     from hipexo.tuning.figure import plot_sweeps
     from hipexo.tuning.sweep import run_tuning
 
     if duration < 30.0 or seeds < 1 or workers < 1:
         raise InputError("--duration must be >= 30 s, --seeds and --workers >= 1")
-    from hipexo.twin.config import TwinConfig
-
-    base_c = load_section(config, "controller", ControllerConfig)
-    base_t = load_section(config, "twin", TwinConfig)
-    profile = build_model(ProfileParams, base_c.profile.model_dump()
-                          | {"magnitude_nm_per_kg": magnitude, "end_pct": end_timing}, "profile")
-    base_c = build_model(ControllerConfig, base_c.model_dump()
-                         | {"profile": profile, "body_mass_kg": mass}, "controller")
+    _, base_c, base_t = configs_from(config, magnitude=magnitude, end_timing=end_timing, mass=mass)
     folder = out_dir("tune", out)
     with Progress(transient=True, disable=as_json) as bar:
         task = bar.add_task("tuning sweeps", total=None)

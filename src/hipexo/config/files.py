@@ -24,47 +24,47 @@ from hipexo.errors import InputError
 M = TypeVar("M", bound=BaseModel)
 
 
-def read_config_file(path: Path) -> dict:
+#: Top-level keys a hipexo config file may hold.
+KNOWN_KEYS = ("controller", "twin", "duration_s", "seed")
+
+
+def read_config_file(path: Path, known: tuple[str, ...] = KNOWN_KEYS) -> dict:
     """The tables of a .toml or .json config file. Raises `InputError` naming the problem."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such config file")
-    text = path.read_bytes()
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = tomllib.loads(text.decode("utf-8"))
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not valid {path.suffix.lstrip('.') or 'TOML'} ({exc})") from None
+        text = path.read_bytes().decode("utf-8")
+        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
+    except (ValueError, UnicodeDecodeError) as exc:  # JSON/TOML decode errors are ValueErrors
+        raise InputError(f"{path}: not valid {kind} ({exc})") from None
     if not isinstance(data, dict):
-        raise InputError(f"{path}: the top level must be a table of settings")
+        raise InputError(f"{path}: the config must be a table/object")
+    unknown = set(data) - set(known)
+    if unknown:
+        raise InputError(f"{path}: unknown key(s) {', '.join(sorted(unknown))} "
+                         f"(expected {', '.join(known)})")
     return data
 
 
-def validation_message(exc: ValidationError) -> str:
-    """The first problem of a pydantic error as 'field.sub: message'."""
-    err = exc.errors()[0]
-    where = ".".join(str(p) for p in err.get("loc", ())) or "value"
-    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-    return f"{where}: {err.get('msg', 'invalid')}{more}"
+def validation_message(exc: Exception) -> str:
+    """A pydantic ValidationError (or ValueError) as 'field.sub: message; ...' on one line."""
+    errors = getattr(exc, "errors", None)
+    if not callable(errors):
+        return str(exc)
+    parts = []
+    for e in errors():
+        loc = ".".join(str(x) for x in e.get("loc", ()) if x != "__root__")
+        msg = e.get("msg", "invalid").removeprefix("Value error, ")
+        parts.append(f"{loc}: {msg}" if loc else msg)
+    return "; ".join(parts)
 
 
 def build_model(model: type[M], data: dict, where: str = "") -> M:
     """`model(**data)`, with a validation error turned into a one-line `InputError`."""
     try:
         return model.model_validate(data)
-    except ValidationError as exc:
+    except (ValidationError, ValueError, TypeError) as exc:
         prefix = f"{where}: " if where else ""
         raise InputError(f"{prefix}{validation_message(exc)}") from None
-
-
-def load_section(path: Path | None, section: str, model: type[M]) -> M:
-    """Model from table `section` of the config file at `path` (defaults when None/absent)."""
-    if path is None:
-        return model()
-    data = read_config_file(path)
-    unknown = set(data) - {"controller", "twin", "study", "tuning", "participants"}
-    if unknown:
-        raise InputError(f"{path}: unknown table(s) {', '.join(sorted(unknown))}")
-    return build_model(model, data.get(section, {}), f"{path} [{section}]")
