@@ -65,8 +65,9 @@ _CALM_TICKS = 2000
 DEFAULT_SWITCH_INTERVAL_S = 1e-4
 #: Ticks of timing history kept when the run length is open-ended (10 min at 1 kHz).
 DEFAULT_CAPACITY = 600_000
-#: Missed deadlines run back to back after a stall; beyond this many they are skipped [choice].
-DEFAULT_MAX_CATCH_UP = 10
+#: Missed deadlines run back to back after a stall (up to 50 ms, stalls seen on a busy VM even
+#: at SCHED_FIFO); beyond this many they are skipped [choice].
+DEFAULT_MAX_CATCH_UP = 50
 
 TickFn = Callable[[int, float], object]
 
