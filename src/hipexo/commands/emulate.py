@@ -39,7 +39,8 @@ def emulate(
     as_json: bool = JSON_OPTION,
 ) -> None:
     """Serve the twin (SIMULATED) over UDP at 1 kHz until --duration or Ctrl-C."""
-    from hipexo.commands.simulate import build_configs, read_config_file
+    from hipexo.commands.configs import build_configs
+    from hipexo.config.files import read_config_file
     from hipexo.device.simulated import SimulatedDevice
     from hipexo.runtime.emulator import DeviceEmulator, Injection
 

@@ -80,7 +80,8 @@ def run(
     as_json: bool = JSON_OPTION,
 ) -> None:
     """Run the controller in real time (1 kHz) on the twin or on hardware over UDP."""
-    from hipexo.commands.simulate import build_configs, read_config_file
+    from hipexo.commands.configs import build_configs
+    from hipexo.config.files import read_config_file
     from hipexo.runtime.session import SessionSpec
     from hipexo.runtime.supervisor import result_dict, supervise
     from hipexo.twin.faults import check_kind

@@ -15,9 +15,8 @@ import numpy as np
 import typer
 
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
-from hipexo.commands.configs import build_configs, configs_from  # noqa: F401 (used by run/emulate)
+from hipexo.commands.configs import configs_from
 from hipexo.config import defaults as D
-from hipexo.config.files import read_config_file  # noqa: F401 (used by run/emulate)
 from hipexo.errors import InputError
 
 
