@@ -147,6 +147,7 @@ def _bad(tmp_path):
         "one leg flag": base[:3] + ["--right", "R_v"],
         "no such file": ["biomech", "--grf", str(tmp_path / "none.mot"), "--right", "a", "--left", "b"],
         "bad mass": base + ["--mass", "-3"],
+        "nan belt speed": base + ["--belt-speed", "nan"],
         "no leg assignment": base[:3],
     }
 

@@ -156,6 +156,8 @@ def analyse_trial(
             raise InputError(f"{side} GRF must be (n, 3) with n = {len(t)} samples, got {f.shape}")
         if not np.isfinite(f).all():
             raise InputError(f"{side} GRF holds NaN or infinite values")
+    if not np.isfinite(belt_speed_m_per_s):
+        raise InputError(f"belt speed must be a finite number of m/s, got {belt_speed_m_per_s}")
     moments = _check_series("hip moment", hip_flexion_moment_nm)
     exo = _check_series("exo force", exo_force_n)
     angles = _check_series("hip angle", hip_flexion_angle_rad)
