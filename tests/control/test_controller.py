@@ -57,3 +57,14 @@ def test_gain_scale_maps_device_gains_to_si():
     assert p[S.P_KP] == pytest.approx(0.0475) and p[S.P_KI] == pytest.approx(5e-6)
     assert p[S.P_KD] == pytest.approx(5e-5)
     assert p[S.P_I_MAX] == pytest.approx(0.6 / 5e-6)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"kp": float("inf")}, {"gain_scale": float("inf")}, {"kd": float("nan")},
+     {"profile": {"magnitude_nm_per_kg": float("nan")}}],
+)  # fmt: skip
+def test_non_finite_settings_are_rejected(kwargs):
+    # an infinite gain times a zero force error is NaN: it must never reach the motor
+    with pytest.raises(ValueError, match="finite"):
+        ControllerConfig(**kwargs)

@@ -27,7 +27,7 @@ from hipexo.control.profile import profile_spans
 class ProfileParams(BaseModel):
     """Extension-torque profile: timings in % of stride, peak magnitude in Nm/kg."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     onset_pct: float = Field(D.ONSET_PCT, ge=0.0, le=100.0, description="torque onset, % stride")
     peak_pct: float = Field(D.PEAK_PCT, ge=0.0, le=100.0, description="peak timing, % stride")
@@ -45,7 +45,8 @@ class ProfileParams(BaseModel):
 class ControllerConfig(BaseModel):
     """Everything the bilateral controller needs. Defaults: the paper's optimised device."""
 
-    model_config = ConfigDict(extra="forbid")
+    # No inf/NaN anywhere: an infinite gain makes inf x 0 = NaN velocity commands.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     profile: ProfileParams = Field(default_factory=ProfileParams)
     body_mass_kg: float = Field(D.BODY_MASS_KG, gt=0.0, le=300.0)
