@@ -204,7 +204,8 @@ def test_no_device_is_a_one_line_input_error():
 
 def test_addresses():
     assert parse_url("udp://127.0.0.1:9870") == ("127.0.0.1", 9870)
-    for bad in ("tcp://127.0.0.1:1", "udp://127.0.0.1", "127.0.0.1:5"):
+    for bad in ("tcp://127.0.0.1:1", "udp://127.0.0.1", "127.0.0.1:5", "udp://127.0.0.1:99999",
+                "udp://127.0.0.1:x"):
         with pytest.raises(InputError):
             parse_url(bad)
     assert is_loopback("127.0.0.1") and is_loopback("localhost")

@@ -58,9 +58,13 @@ def is_loopback(host: str) -> bool:
 def parse_url(url: str) -> tuple[str, int]:
     """(host, port) of ``udp://HOST:PORT``; `InputError` when malformed."""
     u = urlparse(url)
-    if u.scheme != "udp" or not u.hostname or u.port is None:
+    try:
+        port = u.port  # ValueError for a port that is not a number or beyond 65535
+    except ValueError:
+        port = None
+    if u.scheme != "udp" or not u.hostname or port is None:
         raise InputError(f"device {url!r}: expected udp://HOST:PORT (e.g. udp://127.0.0.1:9870)")
-    return u.hostname, u.port
+    return u.hostname, port
 
 
 class UdpDevice(Device):
