@@ -144,6 +144,20 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
         tmp_path / "rec" / "participants.csv", index=False)
     rc, cap = _run(["study", "--data", str(tmp_path / "rec"), "--out", str(tmp_path / "o5")], capsys)
     assert rc == 2 and "breath.csv: no such file" in cap.err
+    # malformed study.json values and a schedule without measured trials name the file
+    study_json = tmp_path / "rec" / "study.json"
+    for text, phrase in (('{"format": "hipexo-study", "time_scale": "fast"}', "time_scale must be"),
+                         ('{"format": "hipexo-study", "belt_speed_m_per_s": null}', "belt_speed"),
+                         ("[1, 2]", "not a hipexo study")):
+        study_json.write_text(text)
+        rc, cap = _run(["study", "--data", str(tmp_path / "rec"), "--out", str(tmp_path / "o6")], capsys)
+        assert rc == 2 and "study.json" in cap.err and phrase in cap.err, cap.err
+        assert cap.err.count("\n") == 1
+    study_json.unlink()
+    sched = tmp_path / "rec" / "schedule.csv"
+    sched.write_text("\n".join(sched.read_text().splitlines()[:2]) + "\n")
+    rc, cap = _run(["study", "--data", str(tmp_path / "rec"), "--out", str(tmp_path / "o7")], capsys)
+    assert rc == 2 and "no measured block trials" in cap.err, cap.err
 
 
 def test_plan_writes_the_session_schedule(tmp_path, capsys):

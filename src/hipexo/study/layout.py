@@ -185,8 +185,14 @@ def open_study(root: Path) -> StudyData:
     if not root.is_dir():
         raise InputError(f"{root}: no such study folder")
     info = read_json(root / "study.json") if (root / "study.json").exists() else {}
-    if info and info.get("format") != FORMAT:
-        raise InputError(f"{root / 'study.json'}: not a hipexo study (format {info.get('format')!r})")
+    if not isinstance(info, dict) or (info and info.get("format") != FORMAT):
+        found = info.get("format") if isinstance(info, dict) else type(info).__name__
+        raise InputError(f"{root / 'study.json'}: not a hipexo study (format {found!r})")
+    for key, low in (("time_scale", "positive"), ("belt_speed_m_per_s", "non-negative")):
+        value = info.get(key, 1.0)
+        ok = isinstance(value, int | float) and not isinstance(value, bool) and np.isfinite(value)
+        if not ok or not (value > 0 if low == "positive" else value >= 0):
+            raise InputError(f"{root / 'study.json'}: {key} must be a {low} number, got {value!r}")
     ppath = root / "participants.csv"
     if not ppath.exists():
         raise InputError(f"{ppath}: no such file (participant, body_mass_kg per row)")
@@ -206,6 +212,8 @@ def open_study(root: Path) -> StudyData:
     if missing:
         raise InputError(f"{ppath}: no body mass for participants {missing}")
     data = StudyData(root=root, participants=parts, schedule=schedule, info=info)
+    if data.trials().empty:
+        raise InputError(f"{root / 'schedule.csv'}: no measured block trials in the schedule")
     for _, row in data.trials().iterrows():
         f = data.breath_file(row.participant, row.condition)
         if not f.exists():
