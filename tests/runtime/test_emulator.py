@@ -149,3 +149,22 @@ def test_corrupted_frames_are_all_rejected_by_the_bridge():
 def test_injection_rates_are_validated():
     with pytest.raises(ValueError):
         Injection(drop_rate=1.5)
+    with pytest.raises(ValueError):
+        Injection(silent_after_s=-1.0)
+
+
+def test_silence_counts_from_the_first_host():
+    # a host that connects late (slow start on a loaded machine) still gets frames first
+    dev = FakeDevice()
+    e = DeviceEmulator(dev, port=0, injection=Injection(silent_after_s=0.003))
+    try:
+        for k in range(10):  # 10 ms served to nobody
+            e.tick(k, k * 1e-3)
+        peer = RawPeer(e.port)
+        peer.hello()
+        for k in range(10, 20):
+            e.tick(k, k * 1e-3)
+        # frames at 10, 11, 12 ms after the HELLO, then silence from 13 ms
+        assert len(peer.frames()) == 3 and e.silent_from_s == pytest.approx(0.013)
+    finally:
+        e.sock.close()

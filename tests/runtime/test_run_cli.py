@@ -299,7 +299,8 @@ def test_run_rejects_bad_input_with_one_line(args, capsys):
 
 
 @pytest.mark.parametrize(
-    "args", [["--port", "70000"], ["--corrupt-rate", "2"], ["--duration", "0"]]
+    "args",
+    [["--port", "70000"], ["--corrupt-rate", "2"], ["--duration", "0"], ["--silent-after", "-1"]],
 )
 def test_emulate_rejects_bad_input_with_one_line(args, capsys, tmp_path):
     from hipexo.cli import main

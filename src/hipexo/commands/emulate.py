@@ -32,7 +32,7 @@ def emulate(
     reorder_rate: float = typer.Option(0.0, "--reorder-rate", help="Test: send this fraction late."),
     duplicate_rate: float = typer.Option(0.0, "--duplicate-rate", help="Test: send twice."),
     silent_after: float = typer.Option(
-        None, "--silent-after", help="Test: stop sending frames after this many s (keep running)."
+        None, "--silent-after", help="Test: stop sending frames this many s after a host connects (keep running)."
     ),
     rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
     out: Path = OUT_OPTION,
@@ -53,7 +53,7 @@ def emulate(
     try:
         inj = Injection(drop_rate, corrupt_rate, reorder_rate, duplicate_rate, silent_after, seed)
     except ValueError as exc:
-        raise InputError(f"--*-rate: {exc}") from None
+        raise InputError(f"--*-rate / --silent-after: {exc}") from None
     device = SimulatedDevice(
         twin=twin, mass_kg=cc.body_mass_kg, seed=seed, max_duration_s=(duration or 3600.0) + 5.0
     )

@@ -7,7 +7,8 @@ counted and dropped), apply it (or zero after 100 ms without one: the device-sid
 advance the device one period, and send one FRAME to the host that last said HELLO.
 
 For tests of the bridge the emulator can misbehave on purpose (`Injection`): drop, corrupt,
-reorder or duplicate frames at given rates, or go silent after some time. A corrupted frame
+reorder or duplicate frames at given rates, or go silent some time after the first host said
+HELLO (so that a slow-starting host still sees frames first). A corrupted frame
 is a frame that would be harmful if accepted (load-cell force 5000 N, far above the fuse)
 with one bit flipped or its tail cut off, so a bridge that acted on it would show it.
 """
@@ -39,13 +40,15 @@ class Injection:
     corrupt_rate: float = 0.0
     reorder_rate: float = 0.0
     duplicate_rate: float = 0.0
-    silent_after_s: float | None = None
+    silent_after_s: float | None = None  # counted from the first frame sent to a host
     seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("drop_rate", "corrupt_rate", "reorder_rate", "duplicate_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be within 0-1")
+        if self.silent_after_s is not None and not self.silent_after_s >= 0.0:
+            raise ValueError("silent_after_s must be >= 0")
 
 
 class DeviceEmulator:
@@ -95,6 +98,7 @@ class DeviceEmulator:
             0,
         )  # fmt: skip
         self.silent_from_s: float | None = None
+        self._serving_from_s: float | None = None  # first tick with a host
 
     # -- receiving ----------------------------------------------------------------------
     def _drain(self, now_ns: int) -> None:
@@ -173,7 +177,9 @@ class DeviceEmulator:
         if self.peer is None:
             return
         inj = self.inj
-        if inj.silent_after_s is not None and t_s >= inj.silent_after_s:
+        if self._serving_from_s is None:
+            self._serving_from_s = t_s
+        if inj.silent_after_s is not None and t_s - self._serving_from_s >= inj.silent_after_s:
             if self.silent_from_s is None:
                 self.silent_from_s = t_s
             return
