@@ -34,3 +34,44 @@ def test_log_row_holds_what_the_controller_reports_by_name():
     assert last["t_s"] == 1499e-3 + 1e-5  # the loop's time
     np.testing.assert_array_equal(rows[:, LOG_SIGNALS.index("sample_id")],
                                   np.arange(1500 - len(rows), 1500) + 1)  # fmt: skip
+
+
+def _children(pid: int) -> set[int]:
+    """Live (non-zombie) child processes of `pid`, from /proc."""
+    import os
+
+    kids = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                kids.add(int(entry))
+    return kids
+
+
+def test_a_control_process_that_never_starts_is_not_left_behind(tmp_path):
+    import os
+    import socket
+    import sys
+
+    import pytest
+
+    from hipexo.runtime.supervisor import supervise
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc")
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))  # held open, never answers: the child waits in connect()
+    try:
+        spec = SessionSpec(device=f"udp://127.0.0.1:{s.getsockname()[1]}", duration_s=1.0,
+                           connect_timeout_s=60.0, rt_priority=None)  # fmt: skip
+        before = _children(os.getpid())
+        with pytest.raises(RuntimeError, match="did not start"):
+            supervise(spec, tmp_path / "run.h5", start_timeout_s=0.5)
+        assert _children(os.getpid()) - before == set()
+    finally:
+        s.close()

@@ -229,6 +229,8 @@ def supervise(
         while c[M.C_STATE] == M.STARTING and worker.alive():
             if time.monotonic() - t_start > start_timeout_s:
                 block.request(M.STOP)
+                worker.join(2.0)
+                worker.kill()  # never leave a half-started control process behind
                 raise RuntimeError(f"the control {what} did not start in {start_timeout_s:g} s")
             time.sleep(0.005)
         if c[M.C_STATE] != M.READY:
