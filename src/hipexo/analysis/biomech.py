@@ -25,7 +25,12 @@ import numpy as np
 from hipexo.analysis.events import contact_events
 from hipexo.analysis.filtering import lowpass
 from hipexo.analysis.limb_power import BURSTS, limb_power, mass_from_grf, work_bursts
-from hipexo.analysis.moments import biological_hip_moment, exo_torque_nm, mean_positive
+from hipexo.analysis.moments import (
+    biological_hip_moment,
+    exo_torque_nm,
+    joint_power_w,
+    mean_positive,
+)
 from hipexo.analysis.strides import outlier_strides, time_normalise
 from hipexo.config.defaults import (
     GRF_CONTACT_N,
@@ -210,11 +215,12 @@ def analyse_trial(
             curves["hip_bio_moment_nm"] = biological_hip_moment(m_flex, f_exo, lever_arm_m=lever_arm_m)
             if angles is not None:
                 ta, qa = angles[0], angles[1][leg]
-                omega_ext = -np.gradient(qa, ta, edge_order=2)
                 bio_ext_t = np.interp(ta, moments[0], -moments[1][leg])
                 if exo is not None:
                     bio_ext_t -= exo_torque_nm(np.interp(ta, exo[0], exo[1][leg]), lever_arm_m)
-                curves["hip_bio_power_w"] = time_normalise(ta, bio_ext_t * omega_ext, hs[leg], n_points)
+                # extension moment x extension velocity (the extension angle is -flexion)
+                power = joint_power_w(ta, bio_ext_t, -qa)
+                curves["hip_bio_power_w"] = time_normalise(ta, power, hs[leg], n_points)
         test = [curves["grf_vertical_n"], curves["limb_power_w"]]
         if "hip_bio_moment_nm" in curves:
             test.append(curves["hip_bio_moment_nm"])
