@@ -50,10 +50,14 @@ def test_a_short_stall_is_caught_up_without_losing_ticks():
 def test_a_long_stall_skips_the_missed_deadlines():
     loop = RealtimeLoop(_stall_at_100, max_ticks=300, spin_s=0.0002, max_catch_up=1)
     s = loop.run()
-    start, late, _ = loop.record.arrays()
+    start, late, comp = loop.record.arrays()
     # D + T and D + 2 T are skipped, D + 3 T runs at once (late): no burst of catch-up ticks
     assert s.overruns >= 1 and s.skipped >= 2
-    assert start[101] - start[100] >= 3_500_000 and late[101] < T_NS
+    assert start[101] - start[100] >= 3_500_000
+    # tick 101 is due at the last deadline already passed when tick 100 ended (exact, however
+    # long the OS then keeps the thread from running it; `late[101] < T` was not, under load)
+    end_100, due_101 = start[100] + comp[100], start[101] - late[101]
+    assert end_100 - T_NS < due_101 <= end_100 and due_101 - (start[100] - late[100]) >= 3 * T_NS
     assert np.all((start - late - loop.record.header[3]) % T_NS == 0)
     assert s.ticks == 300
 
