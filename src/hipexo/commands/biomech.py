@@ -109,7 +109,7 @@ def biomech(
         None, "--kinematics", help="Inverse-kinematics .mot with hip_flexion_r/_l (for hip power)."),
     mass: float | None = typer.Option(None, "--mass", help="Body mass, kg [default: mean vertical GRF / g]."),
     belt_speed: float = typer.Option(0.0, "--belt-speed", help="Treadmill belt speed, m/s (0: lab frame)."),
-    cutoff: float = typer.Option(6.0, "--cutoff", help="GRF low-pass cutoff, Hz (zero-lag Butterworth)."),
+    cutoff: float = typer.Option(6.0, "--cutoff", help="GRF low-pass cutoff, Hz (zero-lag Butterworth; 0 = no filter)."),
     up_axis: str = typer.Option("z", "--up-axis", help="C3D lab vertical axis (x, y, z, -x ...)."),
     forward_axis: str = typer.Option("x", "--forward-axis", help="C3D lab walking direction."),
     out: Path | None = OUT_OPTION,
