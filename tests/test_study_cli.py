@@ -131,6 +131,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
         ["study", "--data", str(tmp_path / "nope"), "--out", str(tmp_path / "o1")],
         ["study", "--model", "magic", "--out", str(tmp_path / "o2")],
         ["study", "--time-scale", "0", "--out", str(tmp_path / "o3")],
+        ["study", "--participants", "1", "--time-scale", "0.1", "--out", str(tmp_path / "o3b")],
         ["study", "--scheduler", "tcp://127.0.0.1:9", "--participants", "2", "--time-scale",
          "0.1", "--out", str(tmp_path / "o4")],
     ]

@@ -44,6 +44,8 @@ def study(
 
     if participants < 1:
         raise InputError(f"--participants must be at least 1, got {participants}")
+    if participants < 2 and data is None and not plan:  # fail before simulating, not after
+        raise InputError("--participants must be at least 2: the mixed models need two (--plan takes 1)")
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
     folder = out_dir("study", out)
