@@ -26,8 +26,8 @@ import pandas as pd
 
 from hipexo.study import statistics as S
 from hipexo.study.layout import StudyData
+from hipexo.twin.breath import SIMULATED_LABEL
 
-SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
 CURVES = ("hip_bio_moment_nm_per_kg", "leg_power_w_per_kg", "exo_torque_nm_per_kg")
 
 

@@ -33,6 +33,7 @@ from hipexo.config.defaults import (
 )
 from hipexo.study import layout as L
 from hipexo.study.protocol import REST
+from hipexo.twin.breath import SIMULATED_LABEL
 from hipexo.twin.participants import (
     Delivered,
     VirtualParticipant,
@@ -42,7 +43,6 @@ from hipexo.twin.participants import (
 )
 
 MOMENT_RATE_HZ = 200.0  # inverse dynamics at a motion-capture rate [choice]
-SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
 
 
 def trial_seed(seed: int, participant_index: int, condition_index: int) -> int:
