@@ -13,6 +13,7 @@ from hipexo.analysis.tracking import (
     within_stride_rmse,
 )
 from hipexo.control.profile import profile_torque
+from hipexo.errors import InputError
 
 
 def _profile(end, n=101, m=7.0):
@@ -79,3 +80,25 @@ def test_tracking_metrics_on_a_time_series():
     assert m["within_stride_rmse_pct"] == pytest.approx(100 * 0.5 / 7.0, rel=1e-3)
     assert m["oscillation_level"] < 1e-6
     assert m["strides"] == ok.sum()
+
+
+def test_metrics_from_a_log_find_heel_strikes_in_the_grf():
+    # a synthetic log: stance GRF 800 N for the first 60 % of each 1.1 s stride, a constant
+    # 0.5 Nm error, assistance off for the first 2 s -> every metric known by hand
+    from hipexo.analysis.tracking import log_tracking_metrics
+
+    t = np.arange(0, 12.0, 1e-3)
+    hs = np.arange(0.05, 12.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, 7.0) for s in pct])
+    signals = {"t_s": t, "desired_torque_nm_r": desired, "actual_torque_nm_r": desired + 0.5,
+               "grf_vertical_n_r": np.where((t >= hs[0]) & (pct < 60.0), 800.0, 0.0),
+               "assist_on_r": (t > 2.0).astype(np.uint8), "fault_r": np.zeros(t.size, np.int8)}
+    m = log_tracking_metrics(signals, 70.0, legs="r")["r"]
+    assert m["strides"] == hs.size - 1 - 2
+    assert m["within_stride_rmse_nm"] == pytest.approx(0.5, rel=1e-6)
+    assert m["between_stride_rmse_nm"] == pytest.approx(0.5, rel=1e-6)
+    assert m["actual_peak_magnitude_nm_per_kg"] == pytest.approx(7.5 / 70.0, rel=1e-3)
+    with pytest.raises(InputError, match="grf_vertical_n_l"):
+        log_tracking_metrics({k.replace("_r", "_l"): v for k, v in signals.items()
+                              if not k.startswith("grf")}, 70.0, legs="l")

@@ -33,9 +33,10 @@ def test_signals_follow_the_log_layout_and_physics(default_trial):
     np.testing.assert_allclose(
         s["actual_torque_nm_r"], s["measured_force_n_r"] * 0.1 - 3.0 * np.maximum(0, 0.7 - th)
     )
-    # the load cell reads the true force + 0.2 N bias + 0.5 N noise
+    # the load cell reads the true force + 0.2 N bias + white noise of the configured SD
     resid = s["measured_force_n_r"] - default_trial.diagnostics["true_force_n"][:, 0]
-    assert resid.mean() == pytest.approx(0.2, abs=0.02) and resid.std() == pytest.approx(0.5, rel=0.05)
+    noise = TwinConfig().load_cell_noise_n
+    assert resid.mean() == pytest.approx(0.2, abs=0.02) and resid.std() == pytest.approx(noise, rel=0.05)
 
 
 def test_zero_magnitude_tracks_zero_torque():
@@ -89,3 +90,17 @@ def test_stiffer_spring_raises_loop_gain():
     soft = run_trial(twin=TwinConfig(spring_stiffness_n_per_m=892), duration_s=12.0).metrics
     assert soft["within_stride_rmse_nm"] > run_trial(duration_s=12.0).metrics["within_stride_rmse_nm"]
     assert safety.NONE == 0
+
+
+def test_log_metrics_from_grf_heel_strikes_match_the_true_ones(default_trial, tmp_path):
+    # second method: the log's own GRF (detected heel strikes) instead of the walker's truth
+    from hipexo.analysis.tracking import log_tracking_metrics
+
+    sig, _ = read_log(default_trial.write_log(tmp_path / "t.h5"))
+    per_leg = log_tracking_metrics(sig, 65.3)
+    for leg in "rl":
+        truth = default_trial.metrics["legs"][leg]
+        got = per_leg[leg]
+        assert abs(got["strides"] - truth["strides"]) <= 1
+        assert got["within_stride_rmse_nm"] == pytest.approx(truth["within_stride_rmse_nm"], rel=0.03)
+        assert got["actual_end_timing_pct"] == pytest.approx(truth["actual_end_timing_pct"], abs=0.5)

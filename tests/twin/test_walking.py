@@ -58,3 +58,17 @@ def test_seeded_and_reproducible():
     c = generate_walking(5.0, 70.0, seed=3)
     np.testing.assert_array_equal(a.grf_vertical_n, b.grf_vertical_n)
     assert not np.array_equal(a.grf_vertical_n, c.grf_vertical_n)
+
+
+def test_compiled_pass_equals_the_vectorised_path():
+    # sorted times take the compiled single pass, shuffled ones the numpy path: same numbers
+    from hipexo.twin.walking import stride_sequence, walking_at
+
+    cfg = TwinConfig(grf_noise_n=0.0)
+    hs_r, hs_l, _ = stride_sequence(20.0, cfg, np.random.default_rng(4))
+    t = np.arange(20000) * 1e-3
+    perm = np.random.default_rng(5).permutation(t.size)
+    a1, g1 = walking_at(t, hs_r, hs_l, 70.0, cfg, np.random.default_rng(0))
+    a2, g2 = walking_at(t[perm], hs_r, hs_l, 70.0, cfg, np.random.default_rng(0))
+    np.testing.assert_allclose(a1[perm], a2, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(g1[perm], g2, rtol=0, atol=1e-9)

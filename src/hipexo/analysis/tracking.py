@@ -241,3 +241,42 @@ def tracking_metrics(
         "actual_end_timing_threshold_pct": end_threshold,
         "strides": int(keep.sum()),
     }
+
+
+def log_tracking_metrics(
+    signals: dict[str, np.ndarray],
+    mass_kg: float,
+    heel_strikes_s: dict[str, np.ndarray] | None = None,
+    legs: str = "rl",
+) -> dict[str, dict]:
+    """`tracking_metrics` per leg from the signals of a hipexo log (`read_log`).
+
+    Uses `t_s`, `actual_torque_nm_<leg>`, `desired_torque_nm_<leg>` and, to choose the strides,
+    `assist_on_<leg>` and `fault_<leg>` when present (only strides with assistance on and no
+    fault all through). Heel strikes come from `heel_strikes_s` (e.g. a twin log's true ones)
+    or else from the log's `grf_vertical_n_<leg>` (20 N contact threshold, interpolated;
+    `hipexo.analysis.events`). Returns {leg: metrics}.
+    """
+    from hipexo.analysis.events import heel_strikes
+
+    t = np.asarray(signals["t_s"], dtype=float)
+    out = {}
+    for leg in legs:
+        need = [f"actual_torque_nm_{leg}", f"desired_torque_nm_{leg}"]
+        missing = [n for n in need if n not in signals]
+        if missing:
+            raise InputError(f"log has no {', '.join(missing)} signal")
+        if heel_strikes_s is not None and leg in heel_strikes_s:
+            hs = np.asarray(heel_strikes_s[leg], dtype=float)
+        elif f"grf_vertical_n_{leg}" in signals:
+            hs = heel_strikes(t, signals[f"grf_vertical_n_{leg}"], interpolate=True)
+        else:
+            raise InputError(f"log has neither heel strikes nor grf_vertical_n_{leg} for leg {leg}")
+        ok = np.ones(t.size, dtype=bool)
+        if f"assist_on_{leg}" in signals:
+            ok &= np.asarray(signals[f"assist_on_{leg}"]) != 0
+        if f"fault_{leg}" in signals:
+            ok &= np.asarray(signals[f"fault_{leg}"]) == 0
+        out[leg] = tracking_metrics(t, signals[need[0]], signals[need[1]], hs, mass_kg,
+                                    complete_strides(t, ok, hs))
+    return out

@@ -12,6 +12,8 @@ Sources
 [Donelan] Donelan, Kram & Kuo 2002, J. Biomech. 35:117-124 (individual limb method).
 [Tukey]   Tukey 1977, Exploratory Data Analysis (median +- 1.5 IQR).
 [choice]  a hipexo choice where the paper is silent, documented in docs/.
+[calibrated] fitted to the paper's tuning results (§3.1, Fig. 4) by
+          `python -m hipexo.tuning.calibrate`, seed 0 (docs/tuning.md).
 """
 
 # --- physics -----------------------------------------------------------------------------
@@ -110,15 +112,24 @@ BURST_MIN_WORK_FRACTION = 0.02  # ILM lobes below 2 % of a stride's |work| merge
 
 # --- controller and twin [paper §2.1-2.2, choice; "seed" = starting value, calibrated later] ---
 # SI gain = GAIN_SCALE x device gain, for Kp (m/s per N), Ki (m/s per N s), Kd (m/s per N/s).
-# Kp 95 at 4438 N/m: force-loop crossover k_eff x Kp_SI ~ 150 rad/s [choice, docs/control.md].
-GAIN_SCALE = 5.0e-4
+# Twin physics calibrated to the paper's tuning sweeps (docs/tuning.md; design seeds in brackets).
+GAIN_SCALE = 5.5e-4  # [calibrated; seed 5e-4]: Kp 95 -> 0.052 m/s per N
 MOTOR_V_MAX_M_PER_S = 0.6  # cable velocity limit of the off-board motor [seed]
 MOTOR_A_MAX_M_PER_S2 = 40.0  # acceleration limit [seed]
-MOTOR_TAU_S = 0.010  # velocity-servo first-order lag [seed]
-MOTOR_DELAY_S = 0.003  # transport delay command -> motion (tether, bus) [seed]
-CABLE_STIFFNESS_N_PER_M = 60000.0  # Bowden cable [seed]
-TISSUE_STIFFNESS_N_PER_M = 15000.0  # thigh cuff / soft tissue interface [seed]
-LOAD_CELL_NOISE_N = 0.5  # white noise SD [seed]
+MOTOR_TAU_S = 0.0203  # velocity-servo first-order lag [calibrated; seed 0.010]
+MOTOR_DELAY_S = 0.0196  # transport delay command -> motion (tether, I/O, drive) [calibrated; seed 0.003]
+CABLE_STIFFNESS_N_PER_M = 20700.0  # Bowden cable incl. sheath, motor side of its friction [calibrated; seed 60000]
+# Wearer interface (soft tissue, cuffs, the semi-rigid frame settling on the body; paper §4):
+# stiffness TISSUE_STIFFNESS + TISSUE_STIFFENING x stretch (a toe region; Yandell et al. 2017
+# measured a stiffening suit-body interface), in series with creep k y + c dy/dt = F.
+TISSUE_STIFFNESS_N_PER_M = 1070.0  # at zero force [calibrated; seed 15000, linear]
+TISSUE_STIFFENING_N_PER_M2 = 28500.0  # stiffness rise per m of stretch [calibrated]
+CREEP_STIFFNESS_N_PER_M = 1280.0  # creep (Kelvin-Voigt) stiffness [calibrated; inf = none]
+CREEP_TIME_S = 0.207  # creep time constant c / k [calibrated; soft tissue relaxes in ~0.1-1 s]
+# Capstan exponent mu x wrap angle of the Bowden sheath: efficiency exp(-0.446) = 64 %, inside
+# the range reported for Bowden transmissions (Schiele et al. 2006; Kesner et al. 2011) [calibrated]
+SHEATH_MU_WRAP = 0.446
+LOAD_CELL_NOISE_N = 1.07  # white noise SD, ~0.1 % of a 1 kN cell [calibrated; seed 0.5]
 LOAD_CELL_BIAS_N = 0.2  # zero offset [choice]
 LOAD_CELL_RANGE_N = (-50.0, 1000.0)  # plausible readings; outside = sensor fault [choice]
 FLEXION_SPRING_NM_PER_RAD = 3.0  # passive flexion springs [choice: paper gives no data]

@@ -105,7 +105,7 @@ class SimulatedDevice(Device):
         """The true cable tension per leg now, N (what the wearer feels)."""
         self._load_chunk(self._k)
         th = self._angle[self._k - self._chunk_start]
-        return np.array([A.cable_force(self._act_s[i, A.X_M], th[i], self._act_p) for i in range(2)])
+        return np.array([A.cable_update(i, th[i], self._act_p, self._act_s) for i in range(2)])
 
     # --- Device interface -------------------------------------------------------------------
     def read(self) -> SensorFrame:

@@ -10,7 +10,7 @@ repeats exactly and the points of a sweep see the same walking.
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 
@@ -46,10 +46,18 @@ def evaluate(task: tuple) -> dict:
 
     base_c, base_t, setting, duration_s, seeds = task
     c, t = _configure(base_c, base_t, setting)
-    rows = [run_trial(controller=c, twin=t, duration_s=duration_s, seed=s).metrics for s in seeds]
+    rows, saturated = [], []
+    for s in seeds:
+        r = run_trial(controller=c, twin=t, duration_s=duration_s, seed=s)
+        rows.append(r.metrics)
+        v = np.concatenate([r.signals["velocity_cmd_m_per_s_r"], r.signals["velocity_cmd_m_per_s_l"]])
+        saturated.append(np.mean(np.abs(v) >= c.v_max_m_per_s * (1.0 - 1e-9)))
     out = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
     out["strides"] = int(min(min(r["strides"].values()) for r in rows))
     out["fuse_trips"] = int(sum(r["fuse_trips"] for r in rows))
+    # share of ticks with the velocity command at the motor's limit (a P loop that rides it
+    # no longer has a zero-mean error per stride)
+    out["saturated_fraction"] = float(np.mean(saturated))
     return out
 
 
@@ -61,8 +69,13 @@ def run_tuning(
     seeds: tuple[int, ...] = (0, 1),
     workers: int = 2,
     progress: Callable[[int, int], None] | None = None,
+    pool: Executor | None = None,
 ) -> TuningResult:
-    """The whole tuning sequence. `progress(done, total)` is called after each point."""
+    """The whole tuning sequence. `progress(done, total)` is called after each point.
+
+    `pool`: an executor to run the points on (e.g. one kept across many calls); else one with
+    `workers` spawned processes is made for this call (none for `workers` = 1).
+    """
     base_c = controller or ControllerConfig()
     base_t = twin or TwinConfig()
     grids = grids or paper_grids()
@@ -72,7 +85,9 @@ def run_tuning(
     done = 0
     sweeps, points = [], []
     key = {"stiffness": "stiffness_n_per_m", "kp": "kp", "ki": "ki", "kd": "kd"}
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) if workers > 1 else None
+    own = pool is None and workers > 1
+    if own:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
     try:
         for parameter in SWEEP_ORDER:
             values = np.asarray(grids[parameter], dtype=float)
@@ -88,11 +103,12 @@ def run_tuning(
                     progress(done, total)
             metrics = {m: np.array([r[m] for r in results]) for m in METRICS}
             i = best_index(metrics, keep_first_within=KEEP_FIRST_WITHIN[parameter])
+            fixed = {k: v for k, v in setting.items() if k != key[parameter]}
             setting = setting | {key[parameter]: float(values[i])}
-            sweeps.append({"parameter": parameter, "values": values.tolist(),
+            sweeps.append({"parameter": parameter, "values": values.tolist(), "fixed": fixed,
                            **{m: metrics[m].tolist() for m in METRICS},
                            "best_value": float(values[i])})
     finally:
-        if pool:
+        if own:
             pool.shutdown()
     return TuningResult(sweeps=sweeps, best=dict(setting), points=points)

@@ -1,14 +1,32 @@
 """Actuator and cable physics of the twin, one njit step per control tick (SI units).
 
-Per leg:
+Per leg, from the off-board motor to the wearer:
+
 - motor: velocity servo. The command reaches the servo after a transport delay T_d (whole
-  ticks); the servo follows it with a first-order lag tau_v (exact discretisation), its
-  velocity change per tick limited by a_max dt and its velocity by v_max.
-- cable path: motor cable position x_m (positive = reeled in) plus the path elongation of hip
-  flexion x_h = r theta; tension through the series compliance of spring, cable and soft
-  tissue, 1/k_eff = 1/k_spring + 1/k_cable + 1/k_tissue, with slack below zero length:
-  F = k_eff max(0, x_m + r theta - L0). The elements are massless, so F is algebraic.
-- load cell: F + bias + white noise, sampled each tick (the caller adds the noise).
+  ticks: tether, I/O bus, drive); the servo follows it with a first-order lag tau_v (exact
+  discretisation), its velocity change per tick limited by a_max dt and its velocity by v_max.
+  x_m = cable reeled in at the motor (positive = pulled).
+- Bowden cable, motor side: the inner cable and sheath compliance k_cable between the motor
+  and the sheath friction, F_m = k_cable max(0, x_m - x_c), where x_c is the cable's position
+  where it leaves the sheath at the exoskeleton.
+- sheath friction (capstan law, e.g. Schiele et al. 2006, Kaneko et al. 1991): while the
+  cable slides towards the motor F_m = F_e exp(+mu_wrap), towards the wearer
+  F_m = F_e exp(-mu_wrap); while it sticks any F_m in between holds (mu_wrap = friction
+  coefficient x total wrap angle of the sheath). The motor must therefore "climb" a band
+  proportional to the tension whenever it reverses: a tension-dependent dead band.
+- exoskeleton side: series spring (linear, k_spring) and the wearer interface (soft tissue,
+  cuffs, the semi-rigid frame settling on the body), stiffening with its stretch u:
+  F = k_tissue u + a u^2 / 2, i.e. stiffness k_tissue + a u (a toe region like soft tissue's;
+  Yandell et al. 2017 measured a stiffening suit-body interface). Together they carry the
+  exoskeleton-end tension F_e = f(x_c + r theta - L0), slack below zero stretch; hip flexion
+  lengthens the path by x_h = r theta. The load cell sits at the exoskeleton and measures F_e.
+- load cell: F_e + bias + white noise, sampled each tick (the caller adds the noise).
+
+All elements are massless, so the tension is algebraic: each tick `cable_update` finds x_c
+(stuck, or sliding until the capstan balance holds) and F_e in closed form (the linear
+elements in series with the quadratic interface give a quadratic equation). With mu_wrap = 0
+and a = 0 this reduces to F = k_eff max(0, x_m + r theta - L0),
+1/k_eff = 1/k_spring + 1/k_cable + 1/k_tissue.
 
 The twin's state lives in arrays like the controller's: `act_params` (N_ACT_PARAMS,),
 `act_state` (2, N_ACT_STATE) and the delay line `delay_line` (2, MAX_DELAY_TICKS).
@@ -23,7 +41,7 @@ from numba import njit
 
 from hipexo.twin.config import TwinConfig
 
-A_K_EFF = 0  # N/m
+A_K_EFF = 0  # low-force series stiffness of all three elements, N/m
 A_LEVER = 1  # m
 A_L0 = 2  # m
 A_LAG = 3  # 1 - exp(-dt / tau_v)
@@ -31,18 +49,33 @@ A_DELAY = 4  # ticks
 A_V_MAX = 5
 A_DV_MAX = 6  # a_max dt, m/s per tick
 A_DT = 7
-N_ACT_PARAMS = 8
+A_K_CABLE = 8  # N/m, motor side of the sheath friction
+A_K_SPRING = 9  # N/m
+A_K_TISSUE = 10  # N/m at zero force
+A_STIFFEN = 11  # interface stiffening dk/du, N/m per m of its stretch
+A_CAPSTAN = 12  # exp(mu_wrap) >= 1
+A_CREEP_K = 13  # interface creep (Kelvin-Voigt) stiffness, N/m (inf: none)
+A_CREEP_ALPHA = 14  # dt / creep time constant
+# lumped linear stiffness of the exoskeleton-side spring with the cable as each friction state
+# sees it (precomputed: the tick is division-bound): stuck, sliding in, sliding out
+A_KL_STUCK = 15
+A_KL_IN = 16
+A_KL_OUT = 17
+N_ACT_PARAMS = 18
 
 X_M = 0  # motor cable position, m
 V_M = 1  # motor velocity, m/s
 D_POS = 2  # write index of the delay line
-N_ACT_STATE = 3
+X_C = 3  # cable position at the exoskeleton end of the sheath, m
+F_EXO = 4  # exoskeleton-end tension after the last update, N
+Y_CREEP = 5  # creep stretch of the interface, m
+N_ACT_STATE = 6
 
 MAX_DELAY_TICKS = 128
 
 
 def actuator_params(cfg: TwinConfig) -> np.ndarray:
-    """The flat parameter array of `actuator_step` from a `TwinConfig`."""
+    """The flat parameter array of `actuator_step` and `cable_update` from a `TwinConfig`."""
     p = np.zeros(N_ACT_PARAMS)
     p[A_K_EFF] = cfg.k_eff_n_per_m
     p[A_LEVER] = cfg.lever_arm_m
@@ -55,24 +88,89 @@ def actuator_params(cfg: TwinConfig) -> np.ndarray:
     p[A_V_MAX] = cfg.v_max_m_per_s
     p[A_DV_MAX] = cfg.a_max_m_per_s2 * cfg.dt_s
     p[A_DT] = cfg.dt_s
+    p[A_K_CABLE] = cfg.cable_stiffness_n_per_m
+    p[A_K_SPRING] = cfg.spring_stiffness_n_per_m
+    p[A_K_TISSUE] = cfg.tissue_stiffness_n_per_m
+    p[A_STIFFEN] = cfg.tissue_stiffening_n_per_m2
+    p[A_CAPSTAN] = math.exp(cfg.sheath_mu_wrap)
+    p[A_CREEP_K] = cfg.creep_stiffness_n_per_m
+    p[A_CREEP_ALPHA] = cfg.dt_s / cfg.creep_time_s
+    cap, k_c, k_s = p[A_CAPSTAN], p[A_K_CABLE], p[A_K_SPRING]
+    p[A_KL_STUCK] = k_s
+    p[A_KL_IN] = 1.0 / (cap / k_c + 1.0 / k_s)
+    p[A_KL_OUT] = 1.0 / (1.0 / (cap * k_c) + 1.0 / k_s)
     return p
+
+
+@njit(cache=True, error_model="numpy")
+def exo_stretch(force_n: float, act_params) -> float:
+    """Stretch of series spring + interface at exoskeleton-end tension `force_n` >= 0, m."""
+    k_t, a = act_params[A_K_TISSUE], act_params[A_STIFFEN]
+    # interface: F = k_t u + a u^2 / 2  ->  u = 2F / (k_t + sqrt(k_t^2 + 2 a F))
+    u = 2.0 * force_n / (k_t + math.sqrt(k_t * k_t + 2.0 * a * force_n))
+    return force_n / act_params[A_K_SPRING] + u
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _solve_force(total_m: float, k_l: float, act_params) -> float:
+    """F >= 0 with F / k_l + interface stretch(F) = total_m, N.
+
+    k_l is the lumped stiffness of the linear elements in series (the spring, and the cable as
+    the friction state sees it). With u the interface stretch, k_l (total - u) = k_t u +
+    a u^2 / 2, a quadratic in u, solved in the form that stays exact as a -> 0.
+    """
+    if total_m <= 0.0:
+        return 0.0
+    b = act_params[A_K_TISSUE] + k_l
+    u = 2.0 * k_l * total_m / (b + math.sqrt(b * b + 2.0 * act_params[A_STIFFEN] * k_l * total_m))
+    return k_l * (total_m - u)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def cable_update(i: int, theta_rad: float, act_params, act_state) -> float:
+    """Settle the sheath friction of leg `i` at hip angle `theta_rad`; return F_e, N.
+
+    Sticks when the motor-side tension lies inside the capstan band of the exoskeleton-end
+    tension, else slides until it lies on the band's edge. Idempotent for unchanged inputs.
+    """
+    x_m = act_state[i, X_M]
+    x_c = act_state[i, X_C]
+    path = act_params[A_LEVER] * theta_rad - act_params[A_L0] - act_state[i, Y_CREEP]
+    k_c = act_params[A_K_CABLE]
+    cap = act_params[A_CAPSTAN]
+    f_e = _solve_force(x_c + path, act_params[A_KL_STUCK], act_params)
+    f_m = k_c * max(0.0, x_m - x_c)
+    if f_m > cap * f_e * (1.0 + 1e-12) + 1e-12:  # pulled towards the motor: slides in
+        f_e = _solve_force(x_m + path, act_params[A_KL_IN], act_params)
+        act_state[i, X_C] = x_m - cap * f_e / k_c
+    elif f_m < f_e / cap * (1.0 - 1e-12) - 1e-12:  # the wearer pulls it out
+        f_e = _solve_force(x_m + path, act_params[A_KL_OUT], act_params)
+        act_state[i, X_C] = x_m - f_e / (cap * k_c)
+    act_state[i, F_EXO] = f_e
+    return f_e
+
+
+@njit(cache=True, error_model="numpy")
+def motor_side_force(i: int, act_params, act_state) -> float:
+    """Tension at the motor end of the sheath, N (after the last `cable_update`)."""
+    return act_params[A_K_CABLE] * max(0.0, act_state[i, X_M] - act_state[i, X_C])
 
 
 def new_actuator(
     act_params: np.ndarray, hip_angle_rad: np.ndarray, force_n: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(act_state, delay_line) at rest with cable tension `force_n` (2,) at `hip_angle_rad`."""
+    """(act_state, delay_line) at rest with cable tension `force_n` (2,) at `hip_angle_rad`.
+
+    The sheath starts balanced (motor-side and exoskeleton-end tension equal).
+    """
     state = np.zeros((2, N_ACT_STATE))
-    k, r, l0 = act_params[A_K_EFF], act_params[A_LEVER], act_params[A_L0]
-    state[:, X_M] = np.asarray(force_n, dtype=float) / k + l0 - r * np.asarray(hip_angle_rad)
+    r, l0 = act_params[A_LEVER], act_params[A_L0]
+    for i in range(2):
+        f = float(force_n[i])
+        state[i, X_C] = exo_stretch(f, act_params) + l0 - r * float(hip_angle_rad[i])
+        state[i, X_M] = state[i, X_C] + f / act_params[A_K_CABLE]
+        state[i, F_EXO] = f
     return state, np.zeros((2, MAX_DELAY_TICKS))
-
-
-@njit(cache=True, error_model="numpy")
-def cable_force(x_m: float, theta_rad: float, act_params) -> float:
-    """True cable tension, N: k_eff max(0, x_m + r theta - L0)."""
-    stretch = x_m + act_params[A_LEVER] * theta_rad - act_params[A_L0]
-    return act_params[A_K_EFF] * max(0.0, stretch)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -97,3 +195,8 @@ def actuator_step(v_cmd, act_params, act_state, delay_line) -> None:
         # trapezoidal position update: exact for a velocity that ramps over the tick
         act_state[i, X_M] += 0.5 * (v + v_new) * act_params[A_DT]
         act_state[i, V_M] = v_new
+        # interface creep (Kelvin-Voigt: k y + c dy/dt = F), explicit over the tick
+        k_cr = act_params[A_CREEP_K]
+        if k_cr < 1e12:
+            y = act_state[i, Y_CREEP]
+            act_state[i, Y_CREEP] = y + act_params[A_CREEP_ALPHA] * (act_state[i, F_EXO] / k_cr - y)

@@ -23,6 +23,14 @@ class TwinConfig(BaseModel):
     spring_stiffness_n_per_m: float = Field(D.SPRING_STIFFNESS_N_PER_M, gt=0.0)
     cable_stiffness_n_per_m: float = Field(D.CABLE_STIFFNESS_N_PER_M, gt=0.0)
     tissue_stiffness_n_per_m: float = Field(D.TISSUE_STIFFNESS_N_PER_M, gt=0.0)
+    tissue_stiffening_n_per_m2: float = Field(
+        D.TISSUE_STIFFENING_N_PER_M2, ge=0.0,
+        description="interface stiffening: stiffness k_tissue + a u at stretch u, N/m per m")
+    creep_stiffness_n_per_m: float = Field(
+        D.CREEP_STIFFNESS_N_PER_M, gt=0.0, description="interface creep (Kelvin-Voigt) stiffness; inf = none")
+    creep_time_s: float = Field(D.CREEP_TIME_S, gt=0.002, description="creep time constant c/k, s")
+    sheath_mu_wrap: float = Field(
+        D.SHEATH_MU_WRAP, ge=0.0, le=3.0, description="capstan exponent mu x sheath wrap angle")
     lever_arm_m: float = Field(D.LEVER_ARM_M, gt=0.0, description="cable moment arm, m")
     # passive flexion springs (the true ones; the controller has its own model) [choice]
     flexion_spring_nm_per_rad: float = Field(D.FLEXION_SPRING_NM_PER_RAD, ge=0.0)

@@ -71,7 +71,7 @@ def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, 
     for k in range(t.shape[0]):
         fresh = k == 0 or sample_id[k] != sample_id[k - 1]
         for i in range(2):
-            f = A.cable_force(act_state[i, A.X_M], theta[k, i], act_params)
+            f = A.cable_update(i, theta[k, i], act_params, act_state)
             rec[S.N_OUT + D_TRUE_FORCE, i, k] = f
             if fresh:  # a stale sensor keeps reporting its last value
                 meas[i] = f + lc_add[k, i]

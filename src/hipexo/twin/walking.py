@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.interpolate import CubicSpline
 
 from hipexo.config.defaults import GRAVITY_M_PER_S2
@@ -103,6 +104,28 @@ def stride_sequence(duration_s: float, cfg: TwinConfig, rng: np.random.Generator
     return hs_r, hs_l, durations
 
 
+@njit(cache=True, error_model="numpy")
+def _table_at(table: np.ndarray, x: float) -> float:
+    pos = x * (table.size - 1)
+    i = min(int(pos), table.size - 2)
+    return table[i] + (pos - i) * (table[i + 1] - table[i])
+
+
+@njit(cache=True, error_model="numpy")
+def _fill_leg(t, hs, hip_table, grf_table, lo_deg, hi_deg, stance, scale, angle, grf, col):
+    """One leg's angle and GRF at sorted times `t` (a single pass; `_lookup` arithmetic)."""
+    j = 0
+    while j + 2 < hs.size and hs[j + 1] <= t[0]:
+        j += 1
+    for k in range(t.size):
+        while j + 2 < hs.size and t[k] >= hs[j + 1]:
+            j += 1
+        p = (t[k] - hs[j]) / (hs[j + 1] - hs[j])
+        g = _table_at(hip_table, p)
+        angle[k, col] = (lo_deg + (hi_deg - lo_deg) * g) * (np.pi / 180.0)
+        grf[k, col] = scale * _table_at(grf_table, p / stance) if p < stance else 0.0
+
+
 def walking_at(
     t_s: np.ndarray,
     hs_r: np.ndarray,
@@ -111,19 +134,28 @@ def walking_at(
     cfg: TwinConfig,
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(hip angle rad, vertical GRF N), each (n, 2), at times `t_s` inside the strides."""
+    """(hip angle rad, vertical GRF N), each (n, 2), at times `t_s` inside the strides.
+
+    Sorted times (a trial, a device chunk) take a compiled single pass; others the vectorised
+    numpy path, with the same arithmetic.
+    """
     t = np.asarray(t_s, dtype=float)
     weight_n = (mass_kg + cfg.exo_mass_kg) * GRAVITY_M_PER_S2
     angle = np.empty((t.size, 2))
     grf = np.empty((t.size, 2))
+    lo, hi = cfg.hip_extension_peak_deg, cfg.hip_flexion_at_hs_deg
+    # steady walking: the two legs' GRFs average to body weight over a stride (vertical
+    # momentum balance), so each stance carries weight / (2 x stance fraction) on average
+    scale = weight_n / (2.0 * cfg.stance_fraction)
+    ordered = t.size > 0 and bool(np.all(t[1:] >= t[:-1]))
     for j, hs in enumerate((hs_r, hs_l)):
+        if ordered:
+            _fill_leg(t, np.asarray(hs, dtype=float), _HIP_TABLE, _GRF_TABLE, float(lo), float(hi),
+                      float(cfg.stance_fraction), float(scale), angle, grf, j)
+            continue
         p = _phase(t, hs)  # in [0, 1)
         g = _lookup(_HIP_TABLE, p)
-        lo, hi = cfg.hip_extension_peak_deg, cfg.hip_flexion_at_hs_deg
         angle[:, j] = np.deg2rad(lo + (hi - lo) * g)
-        # steady walking: the two legs' GRFs average to body weight over a stride (vertical
-        # momentum balance), so each stance carries weight / (2 x stance fraction) on average
-        scale = weight_n / (2.0 * cfg.stance_fraction)
         grf[:, j] = np.where(p < cfg.stance_fraction, scale * grf_shape(p / cfg.stance_fraction), 0.0)
     grf += cfg.grf_noise_n * rng.standard_normal(grf.shape)
     return angle, grf
