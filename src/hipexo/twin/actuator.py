@@ -20,12 +20,15 @@ Per leg, from the off-board motor to the wearer:
   Yandell et al. 2017 measured a stiffening suit-body interface). Together they carry the
   exoskeleton-end tension F_e = f(x_c + r theta - L0), slack below zero stretch; hip flexion
   lengthens the path by x_h = r theta. The load cell sits at the exoskeleton and measures F_e.
+- interface creep: a Kelvin-Voigt element k_creep y + c dy/dt = F in series (tissue and straps
+  keep yielding under load and recover when it drops); y advances once per tick in
+  `actuator_step`, explicitly (time constant c / k_creep >> 1 ms).
 - load cell: F_e + bias + white noise, sampled each tick (the caller adds the noise).
 
 All elements are massless, so the tension is algebraic: each tick `cable_update` finds x_c
 (stuck, or sliding until the capstan balance holds) and F_e in closed form (the linear
 elements in series with the quadratic interface give a quadratic equation). With mu_wrap = 0
-and a = 0 this reduces to F = k_eff max(0, x_m + r theta - L0),
+and a = 0 and no creep this reduces to F = k_eff max(0, x_m + r theta - L0),
 1/k_eff = 1/k_spring + 1/k_cable + 1/k_tissue.
 
 The twin's state lives in arrays like the controller's: `act_params` (N_ACT_PARAMS,),

@@ -1,10 +1,10 @@
 """Digital-twin parameters (pydantic), SI units, with the source of every default.
 
-Defaults are the seed values of the hipexo design (tagged [seed] in `hipexo.config.defaults`):
-motor lag 10 ms, transport delay 3 ms, 0.6 m/s and 40 m/s^2 limits, 60 kN/m cable, 15 kN/m soft
-tissue, 0.5 N load-cell noise; the paper's optimised series spring (4438 N/m, paper §3.1);
-normative walking (stride 1.1 s, 2 % stride-to-stride variability, 62 % stance). They are
-starting values to be calibrated against the paper's tuning results (docs/twin.md).
+Defaults live in `hipexo.config.defaults`: the paper's optimised series spring (4438 N/m, paper
+§3.1), normative walking (stride 1.1 s, 2 % stride-to-stride variability, 62 % stance), and the
+actuator, cable, interface and sensor values calibrated to the paper's tuning sweeps (tagged
+[calibrated]; `python -m hipexo.tuning.calibrate`, docs/tuning.md), with the design's seed
+values beside them. docs/twin.md describes the model.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ class TwinConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    # series elasticity [paper §3.1; seed]
+    # series elasticity and the wearer interface [paper §3.1; calibrated]
     spring_stiffness_n_per_m: float = Field(D.SPRING_STIFFNESS_N_PER_M, gt=0.0)
     cable_stiffness_n_per_m: float = Field(D.CABLE_STIFFNESS_N_PER_M, gt=0.0)
     tissue_stiffness_n_per_m: float = Field(D.TISSUE_STIFFNESS_N_PER_M, gt=0.0)
@@ -35,7 +35,7 @@ class TwinConfig(BaseModel):
     # passive flexion springs (the true ones; the controller has its own model) [choice]
     flexion_spring_nm_per_rad: float = Field(D.FLEXION_SPRING_NM_PER_RAD, ge=0.0)
     flexion_spring_slack_rad: float = D.FLEXION_SPRING_SLACK_RAD
-    # motor velocity servo [seed]
+    # motor velocity servo [calibrated lag and delay; seed limits]
     motor_tau_s: float = Field(D.MOTOR_TAU_S, gt=0.0, description="first-order lag, s")
     motor_delay_s: float = Field(D.MOTOR_DELAY_S, ge=0.0, le=0.1, description="transport delay, s")
     v_max_m_per_s: float = Field(D.MOTOR_V_MAX_M_PER_S, gt=0.0)
