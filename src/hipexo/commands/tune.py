@@ -44,4 +44,13 @@ def tune(
     plot_sweeps(result.sweeps, folder / "tuning.png")
     summary = {"sweeps": result.sweeps, "best": result.best, "simulated": True,
                "points_csv": folder / "tuning_points.csv", "figure": folder / "tuning.png"}
+    if not as_json:  # one line per sweep: its choice and the metrics there
+        human = {}
+        for s in result.sweeps:
+            i = s["values"].index(s["best_value"])
+            human[f"{s['parameter']} sweep"] = (
+                f"{s['best_value']:g} of {s['values'][0]:g}-{s['values'][-1]:g}: within-stride "
+                f"{s['within_stride_rmse_nm'][i]:.3f} Nm, between-stride "
+                f"{s['between_stride_rmse_nm'][i]:.4f} Nm, oscillation {s['oscillation_level'][i]:.4f} Nm^2 s")
+        summary = human | {k: summary[k] for k in ("best", "simulated", "points_csv", "figure")}
     emit(summary, as_json, "hipexo tune (SIMULATED)")

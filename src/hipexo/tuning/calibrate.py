@@ -25,7 +25,7 @@ coordinate passes: each parameter in turn is multiplied by 0.94 and 1.06 (x 0.88
 first pass) and a change is kept when it ranks better; (3) the result, rounded to 3 significant
 digits, is assessed once more. Ranking: fewer violated hard targets first, then the soft score.
 
-Run ``python -m hipexo.tuning.calibrate`` (about 8-10 minutes on 2 cores); it prints the
+Run ``python -m hipexo.tuning.calibrate`` (about 6 minutes on 2 cores); it prints the
 values in the form of `hipexo.config.defaults` and every target. ``--quick`` runs a tiny
 search as a smoke test.
 """
