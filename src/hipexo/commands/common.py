@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import typer
 
-SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
+from hipexo.config.defaults import SIMULATED_LABEL  # noqa: F401 (commands import it from here)
 
 OUT_OPTION = typer.Option(
     None, "--out", help="Folder for the artefacts [default: runs/<command>-<timestamp>/]."

@@ -16,6 +16,10 @@ Sources
           `python -m hipexo.tuning.calibrate`, seed 0 (docs/tuning.md).
 """
 
+# --- labelling ---------------------------------------------------------------------------
+#: Written into every artefact the twin or a virtual participant produces [choice].
+SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
+
 # --- physics -----------------------------------------------------------------------------
 GRAVITY_M_PER_S2 = 9.80665  # standard gravity (CGPM 1901)
 

@@ -23,6 +23,7 @@ import h5py
 import numpy as np
 
 from hipexo import __version__
+from hipexo.config.defaults import SIMULATED_LABEL
 from hipexo.errors import InputError
 
 FORMAT = "hipexo-log"
@@ -64,7 +65,7 @@ def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict 
     f.attrs["hipexo_version"] = __version__
     f.attrs["simulated"] = np.uint8(bool(simulated))
     if simulated:
-        f.attrs["label"] = "SIMULATED DATA (hipexo digital twin), not a measurement"
+        f.attrs["label"] = SIMULATED_LABEL
     f.attrs["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
     f.attrs["config_json"] = json.dumps(config or {}, default=str)
     for key, value in (attrs or {}).items():

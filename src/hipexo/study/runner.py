@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hipexo.config.defaults import BELT_SPEED_M_PER_S, COHORT_N, STUDY_WORKERS
+from hipexo.config.defaults import BELT_SPEED_M_PER_S, COHORT_N, SIMULATED_LABEL, STUDY_WORKERS
 from hipexo.errors import InputError
 from hipexo.study import layout as L
 from hipexo.study.protocol import REST, conditions_table, study_schedule, write_schedule
@@ -188,7 +188,7 @@ def prepare_virtual(out: Path, opts: StudyOptions):
     root = out / "data"
     root.mkdir(parents=True, exist_ok=True)
     info = {"format": L.FORMAT, "format_version": L.FORMAT_VERSION, "simulated": True,
-            "label": "SIMULATED DATA (hipexo digital twin), not a measurement",
+            "label": SIMULATED_LABEL,
             "belt_speed_m_per_s": BELT_SPEED_M_PER_S, **opts.identity()}
     existing = root / "study.json"
     if existing.exists():

@@ -39,12 +39,10 @@ from hipexo.config.defaults import (
     BROCKWAY_VCO2,
     BROCKWAY_VO2,
     METABOLIC_TAU_S,
+    SIMULATED_LABEL,
     SIMULATED_RER,
 )
 from hipexo.errors import InputError
-
-#: Same text as hipexo.commands.common.SIMULATED_LABEL (twin may not import commands).
-SIMULATED_LABEL = "SIMULATED DATA (hipexo digital twin), not a measurement"
 
 Segment = tuple[float, float, float]
 
