@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hipexo.config.defaults import DEVICE_LOST_S, RAMP_DOWN_S
+from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig
 from hipexo.device.base import SensorFrame
 from hipexo.runtime.loop import DEFAULT_SPIN_MAX_S, DEFAULT_SPIN_S, RealtimeLoop
@@ -36,11 +37,14 @@ from hipexo.runtime.shared import (
     _DEV_T,
     _HB,
     _N_OUT2,
+    _PROFILE,
     _RS,
     _SID,
     _T,
+    APPLIED,
     C_COMMAND,
     C_REASON,
+    C_REMOTE_STOP,
     C_SILENT_S,
     C_SIMULATED,
     C_STATE,
@@ -49,12 +53,15 @@ from hipexo.runtime.shared import (
     FAILED,
     GO,
     LOG_SIGNALS,
+    MAILBOXES,
     R_DEVICE_LOST,
     R_DURATION,
     R_INTERRUPTED,
+    R_REMOTE_STOP,
     R_SUPERVISOR_LOST,
     RAMP,
     READY,
+    REJECTED,
     RUNNING,
     STOP,
     UDP_COUNTERS,
@@ -147,6 +154,10 @@ class ControlSession:
         )
         self._ending = False
         self._log_rows = spec.log_rows
+        self._mailboxes = [block.mailbox(owner) for owner in MAILBOXES]
+        self._taken = [0] * len(self._mailboxes)  # number of the last request taken per box
+        self._pending_profile = None  # (mailbox index, number, ProfileParams) until applied
+        self._prev_stride_pct_r = np.nan
         self.loop: RealtimeLoop | None = None
         self._warm_up()
 
@@ -195,12 +206,46 @@ class ControlSession:
         if silent > self.spec.device_lost_s:
             self.end(R_DEVICE_LOST, ramp=False)
 
+    # -- requests from other processes ---------------------------------------------------
+    def _poll_profile_requests(self, t_s: float) -> None:
+        """Take a new profile request (validated here, once) and apply the pending one at the
+        right leg's next heel strike, where the controller's cross-fade starts (one stride).
+        While not assisting there is no stride to align with: apply at once."""
+        for i, box in enumerate(self._mailboxes):
+            got = box.take(self._taken[i])
+            if got is None:
+                continue
+            seq, (onset, peak, end, mag) = got
+            self._taken[i] = seq
+            try:
+                from hipexo.control.config import ProfileParams
+
+                profile = ProfileParams(onset_pct=onset, peak_pct=peak, end_pct=end,
+                                        magnitude_nm_per_kg=mag)  # fmt: skip
+            except ValueError:
+                box.acknowledge(seq, t_s, REJECTED)
+                continue
+            self._pending_profile = (i, seq, profile)  # a newer request replaces an older one
+        if self._pending_profile is None:
+            return
+        s_now = self.controller.out[0, S.O_STRIDE_PCT]  # right leg
+        heel_strike = s_now < self._prev_stride_pct_r
+        assisting = self.controller.out[:, S.O_ASSIST].any()
+        if heel_strike or not assisting:
+            i, seq, profile = self._pending_profile
+            self._pending_profile = None
+            self.controller.set_profile(profile)
+            self._mailboxes[i].acknowledge(seq, t_s, APPLIED)
+
     # -- the tick -----------------------------------------------------------------------
     def tick(self, k: int, t_s: float) -> None:
         c = self.block.control
         command = c[C_COMMAND]
         if command >= RAMP:
             self.end(R_INTERRUPTED, ramp=command < STOP)
+        remote = c[C_REMOTE_STOP] == 1.0
+        if remote:  # the controller latches the fault this tick; nothing to ramp
+            self.end(R_REMOTE_STOP, ramp=False)
         if k == self._n_duration:
             self.end(R_DURATION)
         if k == self._inject_k:
@@ -209,11 +254,18 @@ class ControlSession:
         frame = dev.read()
         if k % 100 == 0:
             self._housekeeping(k)
-        dev.command_velocity(self.controller.tick_frame(frame))
+        ctl = self.controller
+        remote = remote or bool(frame.remote_stop)
+        dev.command_velocity(ctl.tick(
+            frame.t_s, frame.grf_vertical_n, frame.cable_force_n, frame.hip_angle_rad,
+            frame.sample_id, remote, frame.heartbeat_t_s,
+        ))  # fmt: skip
+        self._poll_profile_requests(t_s)
+        self._prev_stride_pct_r = ctl.out[0, S.O_STRIDE_PCT]
         if self._log_rows:
-            self.log_row(frame, t_s)
+            self.log_row(frame, t_s, remote)
 
-    def log_row(self, frame, t_s: float) -> None:
+    def log_row(self, frame, t_s: float, remote_stop: bool | None = None) -> None:
         """Push this tick's row (the controller's last outputs and what it read) into the
         ring: slice copies into a preallocated row, then one row copy into the ring."""
         row = self.row
@@ -225,8 +277,11 @@ class ControlSession:
         row[_T] = t_s
         row[_DEV_T] = frame.t_s
         row[_SID] = frame.sample_id
-        row[_RS] = frame.remote_stop
+        row[_RS] = frame.remote_stop if remote_stop is None else remote_stop
         row[_HB] = frame.heartbeat_t_s
+        p = self.controller.params  # the profile in force
+        row[_PROFILE : _PROFILE + 3] = p[S.P_ONSET : S.P_END + 1]
+        row[_PROFILE + 3] = p[S.P_MAG_NM] / self.spec.controller.body_mass_kg
         self.block.ring.push(row)
 
     # -- running ------------------------------------------------------------------------

@@ -4,12 +4,18 @@ One block of bytes (a file in /dev/shm mapped by both processes, or a bytearray 
 session runs in a thread) holds three parts, in this order:
 
 1. control words (float64): the supervisor's command (GO, RAMP, STOP), the session's state and
-   stop reason, whether the data are simulated, device silence and packet counters;
+   stop reason, whether the data are simulated, device silence and packet counters, the
+   operator's remote stop and the profile mailboxes (requests from other processes);
 2. the ring of log rows (`hipexo.runtime.ringlog.Ring`), columns `LOG_SIGNALS`;
 3. the loop's timing record (`hipexo.runtime.loop.TickRecord`).
 
-No lock is needed: the command word only ever rises (either side may raise it, e.g. on a
-signal), every other word has the control process as its only writer.
+No lock is needed: the command word and the remote-stop word only ever rise (any side may
+raise them, e.g. on a signal or from a console); each profile mailbox has one writer outside the
+control process (its owner) and the control process as the only writer of its acknowledgement
+words. A request is published by writing the profile first and the request number last; the
+control process reads the number, then the profile (stores are not reordered on the platforms
+hipexo runs on, x86-64 and ARMv8 with the interpreter's sequential stores between them), then
+the number again, and takes the request only when both reads agree.
 """
 
 from __future__ import annotations
@@ -23,6 +29,11 @@ from hipexo.control import state as S
 from hipexo.runtime.loop import TickRecord
 from hipexo.runtime.ringlog import Ring
 
+#: The active profile (after any requested change, from the tick it takes effect), logged
+#: each tick so that a log shows when and to what the profile changed.
+PROFILE_SIGNALS = ("profile_onset_pct", "profile_peak_pct", "profile_end_pct",
+                   "profile_magnitude_nm_per_kg")  # fmt: skip
+
 #: Log columns of a run, in ring order: the controller's per-leg outputs (right then left, in
 #: the order of its `out` array, so one slice copies them), the sensor values, then the rest
 #: of what the controller read (its clock `device_t_s`, load-cell sample id, remote stop,
@@ -33,19 +44,30 @@ LOG_SIGNALS = (
     + [f"{base}_{leg}" for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")
        for leg in "rl"]
     + ["t_s", "device_t_s", "sample_id", "remote_stop", "heartbeat_t_s"]
+    + list(PROFILE_SIGNALS)
 )  # fmt: skip
 _N_OUT2 = 2 * S.N_OUT
 _T, _DEV_T, _SID, _RS, _HB = range(_N_OUT2 + 6, _N_OUT2 + 11)
+_PROFILE = _N_OUT2 + 11  # first of the PROFILE_SIGNALS columns
 
 # control words (float64 slots of the shared block)
 C_COMMAND, C_STATE, C_REASON, C_SIMULATED, C_SILENT_S = 0, 1, 2, 3, 4
 C_UDP = 8  # device counters, see UDP_COUNTERS
-N_CONTROL = 24
+C_REMOTE_STOP = 23  # rises to 1 from any process: the operator's remote stop (latched fault)
+C_PROFILE = 24  # first profile mailbox, PROFILE_SLOTS words each, see ProfileMailbox
+PROFILE_SLOTS = 8
+#: One mailbox per writer outside the control process.
+MAILBOXES = {"supervisor": 0, "console": 1}
+N_CONTROL = C_PROFILE + PROFILE_SLOTS * len(MAILBOXES)
+# words of a mailbox: request number, the profile (4), and the control process's answer
+MB_SEQ, MB_ONSET, MB_PEAK, MB_END, MB_MAG, MB_DONE_SEQ, MB_DONE_T, MB_STATUS = range(8)
+PENDING, APPLIED, REJECTED = 0, 1, -1  # MB_STATUS of the last request taken
 UDP_COUNTERS = ("frames", "lost", "out_of_order", "corrupt", "foreign", "clamped", "envelope_zeroed")
 GO, RAMP, STOP = 1, 2, 3  # commands (0 = wait)
 STARTING, READY, RUNNING, DONE, FAILED = 0, 1, 2, 3, 4  # states
-REASONS = {0: "", 1: "duration", 2: "interrupted", 3: "device-lost", 4: "supervisor-lost"}
-R_DURATION, R_INTERRUPTED, R_DEVICE_LOST, R_SUPERVISOR_LOST = 1, 2, 3, 4
+REASONS = {0: "", 1: "duration", 2: "interrupted", 3: "device-lost", 4: "supervisor-lost",
+           5: "remote-stop"}  # fmt: skip
+R_DURATION, R_INTERRUPTED, R_DEVICE_LOST, R_SUPERVISOR_LOST, R_REMOTE_STOP = 1, 2, 3, 4, 5
 
 
 class SharedBlock:
@@ -76,6 +98,72 @@ class SharedBlock:
     def request(self, command: int) -> None:
         """GO, RAMP or STOP (a request never goes back to a milder one)."""
         self.control[C_COMMAND] = max(self.control[C_COMMAND], command)
+
+    def request_remote_stop(self) -> None:
+        """Press the remote stop: the controller latches its remote-stop fault (zero command
+        from the next tick) and the session ends with stop reason ``remote-stop``."""
+        self.control[C_REMOTE_STOP] = 1.0
+
+    def mailbox(self, owner: str) -> ProfileMailbox:
+        """The profile mailbox of `owner` (a key of `MAILBOXES`)."""
+        return ProfileMailbox(self.control, MAILBOXES[owner])
+
+
+class ProfileMailbox:
+    """Profile change requests from one process outside the control process.
+
+    The control process takes a request at the next tick, validates it (`ProfileParams`),
+    and applies it at the next right-leg heel strike through the controller's cross-fade (or at
+    once while not assisting); it then answers with the request's number, the time it took
+    effect and APPLIED, or REJECTED for an invalid profile.
+    """
+
+    def __init__(self, control: np.ndarray, index: int) -> None:
+        self.words = control[C_PROFILE + PROFILE_SLOTS * index :][:PROFILE_SLOTS]
+
+    def request(self, onset_pct: float, peak_pct: float, end_pct: float,
+                magnitude_nm_per_kg: float) -> int:
+        """Publish a request; returns its number (1, 2, ...)."""
+        w = self.words
+        w[MB_ONSET : MB_MAG + 1] = (onset_pct, peak_pct, end_pct, magnitude_nm_per_kg)
+        seq = int(w[MB_SEQ]) + 1
+        w[MB_SEQ] = seq  # last: publishes the request
+        return seq
+
+    def answer(self) -> tuple[int, float, int]:
+        """(number of the last request taken, time it took effect t_s, its status)."""
+        w = self.words
+        return int(w[MB_DONE_SEQ]), float(w[MB_DONE_T]), int(w[MB_STATUS])
+
+    def wait(self, seq: int, timeout_s: float) -> tuple[int, float, int] | None:
+        """Wait until request `seq` is answered (APPLIED or REJECTED); None on timeout."""
+        import time
+
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            done = self.answer()
+            if done[0] >= seq and done[2] != PENDING:
+                return done
+            time.sleep(0.002)
+        return None
+
+    # control-process side
+    def take(self, last_seq: int) -> tuple[int, tuple[float, float, float, float]] | None:
+        """A new request (number, profile) if one was published since `last_seq`."""
+        w = self.words
+        seq = w[MB_SEQ]
+        if seq == last_seq:
+            return None
+        values = (float(w[MB_ONSET]), float(w[MB_PEAK]), float(w[MB_END]), float(w[MB_MAG]))
+        if w[MB_SEQ] != seq:  # rewritten while read: take it at the next tick
+            return None
+        return int(seq), values
+
+    def acknowledge(self, seq: int, t_s: float, status: int) -> None:
+        w = self.words
+        w[MB_DONE_T] = t_s
+        w[MB_STATUS] = status
+        w[MB_DONE_SEQ] = seq
 
 
 def _shared_file_dir() -> str:

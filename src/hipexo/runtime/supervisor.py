@@ -88,6 +88,7 @@ def status(block: M.SharedBlock) -> dict:
             "fault": code,
             "fault_reason": safety.FAULT_REASONS.get(code, f"code {code}") if code else "",
         }
+    profile = {name.removeprefix("profile_"): float(row[col[name]]) for name in M.PROFILE_SIGNALS}
     rec = block.record
     c = block.control
     return {
@@ -103,6 +104,8 @@ def status(block: M.SharedBlock) -> dict:
         "ending": M.REASONS.get(int(c[M.C_REASON]), ""),
         "device": {k: int(c[M.C_UDP + i]) for i, k in enumerate(M.UDP_COUNTERS)},
         "silent_s": float(c[M.C_SILENT_S]),
+        "profile": profile,
+        "remote_stop": bool(c[M.C_REMOTE_STOP]),
     }
 
 
@@ -216,9 +219,12 @@ def supervise(
     status_interval_s: float = 0.1,
     config: dict | None = None,
     start_timeout_s: float = 120.0,
+    on_start=None,
 ) -> RunResult:
     """Run `spec` to its end; the log is written to `log_path`. `on_status(dict)` is called
-    from this (main) thread every `status_interval_s` while the loop runs."""
+    from this (main) thread every `status_interval_s` while the loop runs. `on_start(block)`
+    is called once the control side is ready, before it starts: the `SharedBlock` through
+    which a caller requests profile changes (`block.mailbox("supervisor")`) or a remote stop."""
     t_start = time.monotonic()
     what = "thread" if in_thread else "process"
     worker = _Worker(spec, in_thread)
@@ -249,6 +255,8 @@ def supervise(
         startup_s = time.monotonic() - t_start
         if sigs.count:
             block.request(M.RAMP)
+        if on_start is not None:
+            on_start(block)
         block.request(M.GO)
         try:
             t0_known = False

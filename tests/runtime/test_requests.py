@@ -1,0 +1,90 @@
+"""Requests from other processes through the shared block (profile mailboxes, remote stop),
+taken by a control session ticked by hand (no loop, no process)."""
+
+import types
+
+import numpy as np
+
+from hipexo.control import safety
+from hipexo.runtime import shared as M
+from hipexo.runtime.session import ControlSession, SessionSpec, shared_block
+
+
+def _session(seed=3):
+    spec = SessionSpec(duration_s=None, rt_priority=None, seed=seed)
+    block = shared_block(spec)
+    session = ControlSession(spec, block)
+    stops = []
+    session.loop = types.SimpleNamespace(stop=lambda after_s=0.0: stops.append(after_s))
+    return session, block, stops
+
+
+def _tick(session, block, k0, n):
+    rows = []
+    for k in range(k0, k0 + n):
+        session.tick(k, k * 1e-3)
+        if k % 1000 == 999:
+            rows.append(block.ring.pop_all())
+    rows.append(block.ring.pop_all())
+    return np.vstack(rows)
+
+
+def _col(rows, name):
+    return rows[:, M.LOG_SIGNALS.index(name)]
+
+
+def test_profile_request_lands_at_the_next_right_heel_strike_through_the_fade():
+    session, block, _ = _session()
+    try:
+        before = _tick(session, block, 0, 7000)  # assisting by now (3 strides + fade-in)
+        assert _col(before, "assist_on_r")[-1] == 1.0
+        box = block.mailbox("supervisor")
+        seq = box.request(90.0, 17.0, 30.0, 0.06)
+        after = _tick(session, block, 7000, 2500)
+    finally:
+        session.device.close()
+    done_seq, done_t, status = box.answer()
+    assert (done_seq, status) == (seq, M.APPLIED)
+    s = _col(after, "stride_pct_r")
+    first_hs = 1 + int(np.flatnonzero(np.diff(s) < 0)[0])  # first right heel strike, from the log
+    end = _col(after, "profile_end_pct")
+    changed = int(np.flatnonzero(end == 30.0)[0])
+    assert changed == first_hs  # the tick of the heel strike itself, not before
+    assert np.all(end[:changed] == 44.6)
+    assert done_t == _col(after, "t_s")[changed]
+    mag = _col(after, "profile_magnitude_nm_per_kg")
+    np.testing.assert_allclose(mag[changed:], 0.06, rtol=1e-12)
+    # cross-fade: the desired torque moves by at most what one tick of the profiles allows,
+    # while switching without it would drop the torque by the difference of the two profiles
+    tau = _col(after, "desired_torque_nm_r")
+    assert np.max(np.abs(np.diff(tau[changed - 5 : changed + 400]))) < 0.2
+
+
+def test_an_invalid_profile_request_is_rejected_and_changes_nothing():
+    session, block, _ = _session()
+    try:
+        _tick(session, block, 0, 100)
+        box = block.mailbox("console")
+        seq = box.request(90.0, 17.0, 95.0, 0.1)  # rise 27 + fall 78 > 100 % of the stride
+        rows = _tick(session, block, 100, 50)
+    finally:
+        session.device.close()
+    assert box.answer()[0] == seq and box.answer()[2] == M.REJECTED
+    assert np.all(_col(rows, "profile_end_pct") == 44.6)
+
+
+def test_remote_stop_from_the_block_zeroes_the_command_at_once_and_ends_the_session():
+    session, block, stops = _session()
+    try:
+        _tick(session, block, 0, 7000)
+        assert np.any(session.controller.velocity_cmd_m_per_s != 0.0)
+        block.request_remote_stop()
+        rows = _tick(session, block, 7000, 20)
+    finally:
+        session.device.close()
+    np.testing.assert_array_equal(_col(rows, "velocity_cmd_m_per_s_r"), 0.0)
+    np.testing.assert_array_equal(_col(rows, "velocity_cmd_m_per_s_l"), 0.0)
+    assert np.all(_col(rows, "fault_r") == safety.REMOTE_STOP)
+    assert np.all(_col(rows, "remote_stop") == 1.0)  # the log shows what the controller read
+    assert M.REASONS[int(block.control[M.C_REASON])] == "remote-stop"
+    assert stops and stops[0] == 0.0  # no ramp: the command is already zero
