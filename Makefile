@@ -29,5 +29,7 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 
+# Also every __pycache__ (bytecode and the numba caches, hipexo.control.jit_cache).
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs .pytest_cache .mutants
+	find src tests benchmarks -name __pycache__ -type d -prune -exec rm -rf {} +
