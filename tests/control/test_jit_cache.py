@@ -66,7 +66,7 @@ def test_digest_covers_every_module_compiled_into_the_tick_and_the_twin_loop(tmp
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     before = jit_cache.cache_dir(copy)
     state = copy / "control" / "state.py"
-    state.write_text(state.read_text().replace("N_PARAMS = 34", "N_PARAMS = 35"))
+    state.write_text(state.read_text().replace("N_PARAMS = 35", "N_PARAMS = 36"))
     assert jit_cache.cache_dir(copy) != before
     assert jit_cache.cache_dir(copy).parent == copy / "__pycache__"
 

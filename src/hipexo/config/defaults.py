@@ -174,3 +174,8 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- control: fail-safe checks of issue 16 [choice, docs/control.md] ---------------------------
+# A heartbeat stamped after the tick's own time is impossible on one clock; one tick of slack
+# covers a heartbeat and a tick read from the same clock within the same tick.
+HEARTBEAT_FUTURE_TOLERANCE_S = 0.001

@@ -63,6 +63,7 @@ class ControllerConfig(BaseModel):
     load_cell_range_n: tuple[float, float] = D.LOAD_CELL_RANGE_N
     load_cell_stale_s: float = Field(D.LOAD_CELL_STALE_S, gt=0.0)
     heartbeat_timeout_s: float = Field(D.HEARTBEAT_TIMEOUT_S, gt=0.0)
+    heartbeat_future_tolerance_s: float = Field(D.HEARTBEAT_FUTURE_TOLERANCE_S, ge=0.0)
     heel_strike_on_n: float = D.HEEL_STRIKE_ON_N
     heel_strike_off_n: float = D.HEEL_STRIKE_OFF_N
     heel_strike_min_off_s: float = Field(D.HEEL_STRIKE_MIN_OFF_S, ge=0.0)
@@ -137,4 +138,5 @@ class ControllerConfig(BaseModel):
         p[S.P_DFILT_HZ] = self.derivative_filter_hz
         p[S.P_DT_S] = self.dt_s
         p[S.P_RESET_AFTER] = self.stride_reset_after
+        p[S.P_HB_FUTURE_S] = self.heartbeat_future_tolerance_s
         return p

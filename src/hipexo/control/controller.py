@@ -6,9 +6,10 @@ All state lives in the arrays of `hipexo.control.state`, so the twin calls it fr
 loop and `Controller.tick` calls it from Python, allocation-free.
 
 Order inside a tick (safety before the command leaves):
-1. clock (monotonic), load-cell freshness, remote stop and heartbeat;
-2. per leg: heel-strike detection, load-cell value, heel-strike timeout, desired torque and
-   force, commanded-force check;
+1. clock (finite, increasing), load-cell freshness and sample order, remote stop and
+   heartbeat (not too old, not in the future);
+2. per leg: heel-strike detection (a rejected stride once armed faults), GRF, load-cell and
+   angle values, heel-strike timeout, desired torque and force, commanded-force check;
 3. any fault latches on its leg and stops the other (`safety.OTHER_LEG`); a faulted leg gets
    zero velocity, assistance off, integrator reset;
 4. otherwise the PID velocity command.
@@ -43,20 +44,20 @@ def controller_tick(
     t_prev = shared[S.S_T_PREV]
     dt = params[S.P_DT_S] if math.isnan(t_prev) else t_s - t_prev
     code_all = safety.NONE
-    if not dt > 0.0:  # time went backwards, stood still, or is NaN
+    if not (dt > 0.0 and math.isfinite(t_s)):  # backwards, standing still, NaN or +-inf
         code_all = safety.CLOCK
         dt = params[S.P_DT_S]
     else:
         shared[S.S_T_PREV] = t_s
     shared[S.S_N_TICKS] += 1.0
-    sid = float(sample_id)
-    if sid != shared[S.S_SAMPLE_ID] or math.isnan(shared[S.S_SAMPLE_T]):
-        shared[S.S_SAMPLE_ID] = sid
-        shared[S.S_SAMPLE_T] = t_s
-    elif t_s - shared[S.S_SAMPLE_T] >= params[S.P_STALE_S] - 1e-9 and code_all == safety.NONE:
-        code_all = safety.SENSOR_STALE
+    code_s, shared[S.S_SAMPLE_ID], shared[S.S_SAMPLE_T] = safety.check_sample(
+        t_s, float(sample_id), shared[S.S_SAMPLE_ID], shared[S.S_SAMPLE_T], params[S.P_STALE_S]
+    )
     if code_all == safety.NONE:
-        code_all = safety.check_remote(t_s, remote_stop, heartbeat_t_s, params[S.P_HEARTBEAT_S])
+        code_all = code_s
+    if code_all == safety.NONE:
+        code_all = safety.check_remote(t_s, remote_stop, heartbeat_t_s, params[S.P_HEARTBEAT_S],
+                                       params[S.P_HB_FUTURE_S])
     if shared[S.S_RAMP_PENDING] == 1.0:
         shared[S.S_RAMP_T0] = t_s
         shared[S.S_RAMP_PENDING] = 0.0
@@ -78,18 +79,25 @@ def controller_tick(
         legs[i, S.L_OFF_START] = off_start
         legs[i, S.L_PREV_GRF] = grf_n[i]
         legs[i, S.L_PREV_T] = t_s
+        # once armed, every stride must be one the estimate accepts (else: phase jumped)
+        armed_before = legs[i, S.L_N_ACC] >= params[S.P_N_AVG]
+        implausible = False
         if not math.isnan(t_hs):
-            register_heel_strike(t_hs, legs, i, params)
+            implausible = not register_heel_strike(t_hs, legs, i, params) and armed_before
         ready = legs[i, S.L_N_ACC] >= params[S.P_N_AVG]
         t_est = legs[i, S.L_T_EST]
         s = stride_pct(t_s, legs[i, S.L_HS_T], t_est)
         code = code_all
+        if code == safety.NONE and not math.isfinite(grf_n[i]):
+            code = safety.SENSOR_GRF
         if code == safety.NONE:
             code = safety.check_load_cell(
                 force_n[i], params[S.P_LC_MIN], params[S.P_LC_MAX], params[S.P_FUSE_N]
             )
         if code == safety.NONE and not math.isfinite(angle_rad[i]):
             code = safety.SENSOR_ANGLE
+        if code == safety.NONE and implausible:
+            code = safety.IMPLAUSIBLE_STRIDE
         if code == safety.NONE and ready:
             if t_s - legs[i, S.L_HS_T] >= params[S.P_TIMEOUT_RATIO] * t_est:
                 code = safety.NO_HEEL_STRIKE
@@ -115,7 +123,7 @@ def controller_tick(
             tau *= level * ramp
         f_des = desired_force(tau, angle_rad[i], params[S.P_LEVER_M], params[S.P_FLEX_K],
                               params[S.P_FLEX_SLACK], params[S.P_PRETENSION])
-        if code == safety.NONE and not f_des <= params[S.P_FUSE_N]:
+        if code == safety.NONE and not f_des <= params[S.P_FUSE_N]:  # also NaN
             code = safety.FORCE_COMMANDED
         if code != safety.NONE and legs[i, S.L_FAULT] == 0.0:
             legs[i, S.L_FAULT] = code
@@ -196,7 +204,7 @@ class Controller:
         if grf.shape != (2,) or force.shape != (2,) or angle.shape != (2,):
             raise ValueError("grf, cable force and hip angle must each be (right, left) pairs")
         controller_tick(
-            float(t_s), grf, force, angle, int(sample_id), bool(remote_stop),
+            float(t_s), grf, force, angle, float(sample_id), bool(remote_stop),
             float(heartbeat_t_s), self.params, self.legs, self.shared, self.out,
         )
         self._inputs = (grf, force, angle)
@@ -285,6 +293,10 @@ class Controller:
         legs[:, S.L_BUF_POS] = 0.0
         legs[:, S.L_T_EST] = np.nan
         legs[:, S.L_HS_T] = np.nan
+        # the clock and the sample ids start afresh too: after time stepped backwards (or a
+        # device restarted its numbering) the old maxima would otherwise fault again at once
+        self.shared[S.S_T_PREV] = np.nan
+        self.shared[S.S_SAMPLE_ID] = np.nan
         self.shared[S.S_SAMPLE_T] = np.nan
 
     def snapshot(self) -> dict[str, float]:

@@ -55,4 +55,6 @@ def pid_step(
         d_meas = (filt_new - filt) / dt_s
     integ = min(max(integ + error_n * dt_s, -i_max), i_max)
     v = kp * error_n + ki * integ - kd * d_meas
+    if not math.isfinite(v):  # min/max pass NaN through: a NaN must never reach the motor
+        return 0.0, 0.0 if math.isnan(integ) else integ, filt_new
     return min(max(v, -v_max), v_max), integ, filt_new

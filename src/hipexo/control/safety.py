@@ -12,7 +12,16 @@ unassisted.
 
 Missing heel strikes (none within 1.3 T_est) also latch (`NO_HEEL_STRIKE`): the stride phase is
 then unknown, so any torque would be applied at the wrong time; re-arming silently after the
-next few strides would hide a sensor or belt problem from the experimenter (choice).
+next few strides would hide a sensor or belt problem from the experimenter (choice). For the
+same reason, once assistance is armed every stride must be plausible: a heel strike whose
+stride the period estimate would reject (outside 0.6-2.0 s or 0.75-1.25 T_est: GRF chatter,
+a stumble, a phase that jumps) latches `IMPLAUSIBLE_STRIDE` instead of silently restarting
+the estimate.
+
+Every input is judged before it is used: a time stamp that is not finite or does not
+increase, a GRF, force or angle that is not finite, a load-cell sample id that goes backwards
+(or is not a number), a heartbeat older than the timeout or later than the tick's own time
+(beyond one tick), each latches its own code within the tick it arrives in.
 """
 
 from __future__ import annotations
@@ -33,6 +42,10 @@ NO_HEEL_STRIKE = 8
 OTHER_LEG = 9
 CLOCK = 10
 SENSOR_ANGLE = 11
+SENSOR_GRF = 12
+SAMPLE_ORDER = 13
+HEARTBEAT_FUTURE = 14
+IMPLAUSIBLE_STRIDE = 15
 
 #: Human-readable reason of every code.
 FAULT_REASONS = {
@@ -46,8 +59,12 @@ FAULT_REASONS = {
     HEARTBEAT_LOSS: "remote-stop heartbeat lost",
     NO_HEEL_STRIKE: "no heel strike within 1.3 x the stride period estimate",
     OTHER_LEG: "the other leg faulted",
-    CLOCK: "clock went backwards (time stamps must be monotonic)",
+    CLOCK: "clock not finite or not increasing (time stamps must be monotonic)",
     SENSOR_ANGLE: "hip angle not finite",
+    SENSOR_GRF: "vertical GRF not finite",
+    SAMPLE_ORDER: "load-cell sample id went backwards or is not a number",
+    HEARTBEAT_FUTURE: "remote-stop heartbeat time later than the tick's time",
+    IMPLAUSIBLE_STRIDE: "implausible heel strike while assisting (stride rejected: phase jump)",
 }
 
 #: Short name of every code (JSON, logs).
@@ -64,6 +81,10 @@ FAULT_NAMES = {
     OTHER_LEG: "other-leg",
     CLOCK: "clock",
     SENSOR_ANGLE: "hip-angle",
+    SENSOR_GRF: "grf",
+    SAMPLE_ORDER: "sample-order",
+    HEARTBEAT_FUTURE: "heartbeat-future",
+    IMPLAUSIBLE_STRIDE: "implausible-stride",
 }
 
 #: Codes that count as a software-fuse trip.
@@ -83,10 +104,37 @@ def check_load_cell(force_n: float, lc_min_n: float, lc_max_n: float, fuse_n: fl
 
 
 @njit(cache=True, error_model="numpy")
-def check_remote(t_s: float, remote_stop: bool, heartbeat_t_s: float, timeout_s: float) -> int:
-    """Fault code of the remote stop and its heartbeat, else NONE."""
+def check_remote(
+    t_s: float, remote_stop: bool, heartbeat_t_s: float, timeout_s: float, future_s: float
+) -> int:
+    """Fault code of the remote stop and its heartbeat, else NONE.
+
+    The heartbeat must be younger than `timeout_s` and no later than `future_s` after `t_s`:
+    a heartbeat frozen in the future (or +inf) would otherwise stay "fresh" for ever.
+    """
     if remote_stop:
         return REMOTE_STOP
-    if not (t_s - heartbeat_t_s < timeout_s - 1e-9):  # also catches a NaN heartbeat time
+    age = t_s - heartbeat_t_s
+    if not age < timeout_s - 1e-9:  # also catches a NaN heartbeat time
         return HEARTBEAT_LOSS
+    if not age >= -future_s - 1e-9:
+        return HEARTBEAT_FUTURE
     return NONE
+
+
+@njit(cache=True, error_model="numpy")
+def check_sample(t_s: float, sample_id: float, last_id: float, last_t_s: float, stale_s: float):
+    """Load-cell freshness: (code, newest id, time it was first seen).
+
+    Ids must increase: a new id is a new sample; the same id is the same sample, stale once it
+    is `stale_s` old; a smaller id (alternating ids would otherwise look fresh every tick) or a
+    NaN one faults. `last_id` NaN: nothing seen yet (start, or after a reset)."""
+    if math.isnan(sample_id):
+        return SAMPLE_ORDER, last_id, last_t_s
+    if math.isnan(last_id) or math.isnan(last_t_s) or sample_id > last_id:
+        return NONE, sample_id, t_s
+    if sample_id < last_id:
+        return SAMPLE_ORDER, last_id, last_t_s
+    if t_s - last_t_s >= stale_s - 1e-9:
+        return SENSOR_STALE, last_id, last_t_s
+    return NONE, last_id, last_t_s

@@ -51,7 +51,8 @@ P_N_AVG = 30
 P_DFILT_HZ = 31
 P_DT_S = 32  # nominal tick, s (used on the first tick only)
 P_RESET_AFTER = 33  # consecutive rejected strides that restart the period estimate
-N_PARAMS = 34
+P_HB_FUTURE_S = 34  # how far a heartbeat may lie after the tick's time, s
+N_PARAMS = 35
 
 # --- per-leg state -----------------------------------------------------------------------
 MAX_AVG = 8  # room for up to 8 stride durations in the moving average
@@ -77,7 +78,7 @@ N_LEG = L_N_HS + 1
 
 # --- shared state ------------------------------------------------------------------------
 S_T_PREV = 0  # time of the previous tick (NaN before the first)
-S_SAMPLE_ID = 1  # last load-cell sample id seen
+S_SAMPLE_ID = 1  # newest load-cell sample id seen (ids must increase)
 S_SAMPLE_T = 2  # time that id was first seen
 S_RAMP_T0 = 3  # start of a ramp-down (NaN: none)
 S_RAMP_DUR = 4
