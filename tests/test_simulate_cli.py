@@ -16,13 +16,18 @@ def test_defaults_60_s_meet_the_issue_numbers(capsys, tmp_path):
     assert code == 0, err
     d = json.loads(out)
     assert min(d["strides"].values()) >= 45
-    assert d["within_stride_rmse_nm"] < 3.0
+    # docs/control.md (this command, seed 0): 0.74 Nm, 0.053 Nm, 0.015 Nm^2 s, 43.0 %, 0.106
+    assert d["within_stride_rmse_nm"] == pytest.approx(0.74, rel=0.15)
+    assert d["between_stride_rmse_nm"] == pytest.approx(0.053, rel=0.3)
+    assert d["oscillation_level"] == pytest.approx(0.015, rel=0.3)
     assert abs(d["actual_end_timing_pct"] - 44.6) <= 3.0
     assert abs(d["actual_peak_magnitude_nm_per_kg"] - 0.11) <= 0.022
     assert d["fuse_trips"] == 0 and d["simulated"] is True and d["simulated_s"] == 60.0
-    for key in ("between_stride_rmse_nm", "oscillation_level", "peak_desired_torque_nm",
-                "peak_actual_torque_nm", "wall_s"):
-        assert isinstance(d[key], float)
+    # programmed peak 0.11 Nm/kg x 65.3 kg; the delivered peak is the magnitude x mass
+    assert d["peak_desired_torque_nm"] == pytest.approx(0.11 * 65.3, rel=2e-3)
+    assert d["peak_actual_torque_nm"] == pytest.approx(d["actual_peak_magnitude_nm_per_kg"] * 65.3,
+                                                       rel=1e-6)
+    assert 0.0 < d["wall_s"] < 600.0
     assert (tmp_path / "trial.h5").is_file() and (tmp_path / "torque.png").is_file()
     assert "faults" not in d
 

@@ -20,11 +20,39 @@ def _profile(end, n=101, m=7.0):
     return np.array([profile_torque(s, 90.0, 17.0, end, m) for s in np.linspace(0, 100, n)])
 
 
-def test_rmse_of_a_sinusoidal_error_is_amplitude_over_root_two():
-    x = np.linspace(0, 2 * np.pi, 1000, endpoint=False)
-    desired = np.tile(np.sin(x), (5, 1))
-    actual = desired + 0.8 * np.sin(7 * x)
-    assert within_stride_rmse(actual, desired) == pytest.approx(0.8 / np.sqrt(2), rel=1e-9)
+# Per-stride offsets c_i plus a sine of amplitude A inside every stride: by hand,
+#   within  = mean_i sqrt(c_i^2 + A^2 / 2)   (each stride's own RMS, then the mean)
+#   between = sqrt(mean_i c_i^2)             (RMS of the stride-mean errors)
+#   profile = sqrt(mean(c)^2 + A^2 / 2)      (RMS of the stride-averaged error curve)
+# The offsets differ, so a pooled RMS over all samples (sqrt(mean c^2 + A^2/2)) or a mean
+# absolute stride-mean error (mean |c_i|) give other numbers.
+OFFSETS = np.array([0.1, -0.6, 0.3, 1.2, -0.2])
+A = 0.8
+
+
+def _strides_with_known_errors(points=1000):
+    x = np.linspace(0, 2 * np.pi, points, endpoint=False)
+    desired = np.tile(np.sin(x), (OFFSETS.size, 1))
+    actual = desired + OFFSETS[:, None] + A * np.sin(7 * x)
+    return actual, desired
+
+
+def test_within_stride_rmse_is_the_mean_of_each_strides_rms():
+    actual, desired = _strides_with_known_errors()
+    truth = np.mean(np.sqrt(OFFSETS**2 + A**2 / 2))
+    assert within_stride_rmse(actual, desired) == pytest.approx(truth, rel=1e-9)
+    pooled = np.sqrt(np.mean(OFFSETS**2) + A**2 / 2)
+    assert abs(truth - pooled) > 0.02  # the data tell the two definitions apart
+
+
+def test_between_stride_rmse_is_the_rms_of_the_stride_mean_errors():
+    actual, desired = _strides_with_known_errors()
+    truth = np.sqrt(np.mean(OFFSETS**2))
+    assert between_stride_rmse(actual, desired) == pytest.approx(truth, rel=1e-9)
+    assert abs(truth - np.mean(np.abs(OFFSETS))) > 0.05  # not a mean absolute error
+    assert profile_rmse(actual, desired) == pytest.approx(
+        np.sqrt(OFFSETS.mean() ** 2 + A**2 / 2), rel=1e-9
+    )
 
 
 def test_between_stride_rmse_zero_when_each_stride_has_the_desired_mean():
@@ -33,20 +61,37 @@ def test_between_stride_rmse_zero_when_each_stride_has_the_desired_mean():
     err = rng.normal(size=desired.shape)
     err -= err.mean(axis=1, keepdims=True)  # zero-mean error in every stride
     assert between_stride_rmse(desired + err, desired) == pytest.approx(0.0, abs=1e-12)
-    assert within_stride_rmse(desired + err, desired) > 0.5
-    # a constant 0.3 Nm offset in every stride: between-stride RMSE = 0.3
-    assert between_stride_rmse(desired + 0.3, desired) == pytest.approx(0.3)
-    assert profile_rmse(desired + err, desired) == pytest.approx(np.sqrt(np.mean(err.mean(0) ** 2)))
+    assert within_stride_rmse(desired + err, desired) == pytest.approx(
+        np.mean(np.sqrt(np.mean(err**2, axis=1))), rel=1e-12
+    )
 
 
-def test_oscillation_level_of_a_30_hz_sine():
-    fs, T, A = 1000.0, 1.1, 2.0
+def _butterworth_energy_gain(f_hz, cutoff_hz, order=4):
+    """Energy gain of a zero-lag (forward-backward) Butterworth high-pass at f: |H|^4 with
+    |H(f)|^2 = 1 / (1 + (fc / f)^(2 order))."""
+    return (1.0 / (1.0 + (cutoff_hz / f_hz) ** (2 * order))) ** 2
+
+
+@pytest.mark.parametrize("f_hz", [12.0, 15.0, 18.0, 30.0])
+def test_oscillation_level_of_a_sine_follows_the_10_hz_butterworth(f_hz):
+    # a sine of amplitude A has energy A^2 T / 2 per stride of T s, times the filter's gain
+    fs, T, amp = 1000.0, 1.1, 2.0
     t = np.arange(0, 20 * T, 1 / fs)
     hs = np.arange(0, t[-1], T)
-    e = A * np.sin(2 * np.pi * 30 * t)
-    assert oscillation_level(t, e, hs) == pytest.approx(A**2 * T / 2, rel=0.02)
-    slow = A * np.sin(2 * np.pi * 3 * t) + 0.5 * np.sin(2 * np.pi * 4.5 * t) + 1.0
-    assert oscillation_level(t, slow, hs) < 1e-3 * A**2 * T / 2
+    e = amp * np.sin(2 * np.pi * f_hz * t) + 1.0 + 0.5 * np.sin(2 * np.pi * 3 * t)
+    truth = amp**2 * T / 2 * _butterworth_energy_gain(f_hz, 10.0)
+    assert oscillation_level(t, e, hs) == pytest.approx(truth, rel=0.02)
+    # a 20 Hz cutoff would give a clearly different level in the 12-18 Hz band
+    if f_hz < 20:
+        assert _butterworth_energy_gain(f_hz, 20.0) < 0.5 * _butterworth_energy_gain(f_hz, 10.0)
+
+
+def test_oscillation_level_ignores_slow_errors():
+    fs, T, amp = 1000.0, 1.1, 2.0
+    t = np.arange(0, 20 * T, 1 / fs)
+    hs = np.arange(0, t[-1], T)
+    slow = amp * np.sin(2 * np.pi * 3 * t) + 0.5 * np.sin(2 * np.pi * 4.5 * t) + 1.0
+    assert oscillation_level(t, slow, hs) < 1e-3 * amp**2 * T / 2
 
 
 @pytest.mark.parametrize("end", [21.0, 28.0, 35.0, 44.6, 49.0])
@@ -102,3 +147,29 @@ def test_metrics_from_a_log_find_heel_strikes_in_the_grf():
     with pytest.raises(InputError, match="grf_vertical_n_l"):
         log_tracking_metrics({k.replace("_r", "_l"): v for k, v in signals.items()
                               if not k.startswith("grf")}, 70.0, legs="l")
+
+
+def test_log_heel_strikes_use_the_20_n_contact_threshold():
+    # each contact: 0 -> 30 N in 10 ms (crossing 20 N exactly at the true heel strike), a
+    # 30 N toe-touch for 100 ms, then full stance; perfect tracking of the 44.6 % profile.
+    # At 20 N the delivered end timing reads 44.6 %; a 40 N threshold would find the heel
+    # strikes ~110 ms (10 % of the stride) late and read ~34.6 %.
+    from hipexo.analysis.tracking import log_tracking_metrics
+
+    t = np.arange(0, 12.0, 1e-3)
+    hs = np.arange(0.05, 12.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    since = t - hs[np.clip(np.searchsorted(hs, t, side="right") - 1, 0, None)]
+    ramp0 = 2.0 / 3.0 * 0.010  # ramp start before the heel strike: 20 / 30 of 10 ms
+    grf = np.clip((since + ramp0) / 0.010, 0.0, 1.0) * 30.0
+    grf = np.where(since >= 0.100, 30.0 + np.clip((since - 0.100) / 0.020, 0, 1) * 770.0, grf)
+    nxt = hs[np.clip(np.searchsorted(hs, t, side="right"), None, hs.size - 1)]
+    grf = np.where(nxt - t < ramp0, np.clip((t - nxt + ramp0) / 0.010, 0, 1) * 30.0, grf)
+    grf = np.where((pct >= 60.0) & (nxt - t >= ramp0), 0.0, grf)
+    grf[t < hs[0] - ramp0] = 0.0
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, 7.0) for s in pct])
+    signals = {"t_s": t, "desired_torque_nm_r": desired, "actual_torque_nm_r": desired.copy(),
+               "grf_vertical_n_r": grf}
+    m = log_tracking_metrics(signals, 70.0, legs="r")["r"]
+    assert m["strides"] == hs.size - 1
+    assert m["actual_end_timing_pct"] == pytest.approx(44.6, abs=0.2)

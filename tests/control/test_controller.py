@@ -68,3 +68,41 @@ def test_non_finite_settings_are_rejected(kwargs):
     # an infinite gain times a zero force error is NaN: it must never reach the motor
     with pytest.raises(ValueError, match="finite"):
         ControllerConfig(**kwargs)
+
+
+def test_integrator_runs_only_while_assisting_and_resets_when_assistance_is_off():
+    # Ki > 0 with a persistent 10 N force deficit. Assistance off (before 3 strides, after a
+    # ramp-down): v = Kp e + Ki e dt (this tick only) and the integral stays 0. Assistance on: the integral is
+    # the running sum of e dt over the assisting ticks, v = Kp e + Ki integral.
+    from synthetic_walk import trapezoid_grf
+
+    from hipexo.control import state as S
+    from hipexo.control.controller import Controller
+
+    cfg = ControllerConfig(ki=0.02, kd=0.0)
+    kp, ki = cfg.gain_scale * cfg.kp, cfg.gain_scale * cfg.ki
+    c = Controller(cfg)
+    t = np.arange(1, 9001) * 1e-3
+    grf = np.column_stack([trapezoid_grf(t, np.arange(0.2 + i * 0.55, 10.0, 1.1)) for i in (0, 1)])
+    z = np.zeros(2)
+    meas = np.full(2, 20.0)
+    integral = np.zeros(2)
+    phases = {"off": 0, "on": 0}
+    peak = 0.0
+    for k in range(t.size):
+        if k == 7000:
+            c.ramp_down(0.2)
+        v = c.tick(t[k], grf[k], meas, z, k + 1, False, t[k])
+        e = c.desired_force_n - meas
+        on = c.assist_on
+        integral = np.where(on, integral + e * 1e-3, 0.0)
+        np.testing.assert_allclose(c.legs[:, S.L_INTEG], integral, rtol=1e-9, atol=1e-12)
+        # off: the PID still sees this one tick's e dt, then the integral is dropped
+        i_used = np.where(on, integral, e * 1e-3)
+        np.testing.assert_allclose(v, np.clip(kp * e + ki * i_used, -0.6, 0.6), rtol=1e-9)
+        phases["on" if on.all() else "off"] += 1
+        peak = max(peak, integral.max())
+        meas = c.desired_force_n - 10.0
+    assert phases["on"] > 2000 and phases["off"] > 3000
+    assert peak > 10.0  # it did integrate (> 10 N s): Ki x integral > 1e-4 m/s
+    assert np.all(c.legs[:, S.L_INTEG] == 0.0) and not c.assist_on.any()  # after the ramp-down

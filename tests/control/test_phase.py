@@ -30,14 +30,19 @@ def test_heel_strikes_on_synthetic_grf_within_1_ms():
     assert np.max(np.abs(np.array(found) - truth)) < 1e-3
 
 
-def test_no_retrigger_without_100_ms_below_off_threshold():
-    t = np.arange(0.0, 3.0, 1e-3)
+@pytest.mark.parametrize("dip_s, extra", [(0.050, 0), (0.080, 0), (0.095, 0), (0.120, 1), (0.200, 1)])
+def test_a_dip_retriggers_only_after_100_ms_below_the_off_threshold(dip_s, extra):
+    # a dip to 0 N mid-stance: shorter than 100 ms (0.1 s min off-time) is no heel strike,
+    # longer is one, at the GRF's return (its rise through 50 N, here a jump back to 700 N)
+    t = np.round(np.arange(0.0, 3.0, 1e-3), 9)
     grf = trapezoid_grf(t, np.array([0.3, 1.4]))
-    # a dip to 0 N lasting 50 ms mid-stance must not count as a new heel strike
-    grf[(t > 0.6) & (t < 0.65)] = 0.0
+    grf[(t >= 0.6) & (t < 0.6 + dip_s - 1e-9)] = 0.0
     legs, p = _fresh()
-    hits = [t[k] for k in range(t.size) if update_phase(t[k], grf[k], legs, 0, p)]
-    assert len(hits) == 2
+    hits = [legs[0, S.L_HS_T] for k in range(t.size) if update_phase(t[k], grf[k], legs, 0, p)]
+    assert len(hits) == 2 + extra
+    if extra:  # interpolated between the last 0 N sample and the first 700 N one
+        last0 = 0.6 + round(dip_s / 1e-3 - 1) * 1e-3
+        assert hits[1] == pytest.approx(last0 + 50.0 / 700.0 * 1e-3, abs=1e-9)
 
 
 def test_period_is_mean_of_last_three_accepted_and_outliers_rejected():

@@ -29,20 +29,26 @@ def test_cohort_has_the_papers_anthropometrics_and_is_seeded():
         make_cohort(0)
 
 
-def test_empirical_model_reproduces_the_papers_chain_of_numbers():
+def test_empirical_model_is_built_on_the_papers_slope_planted_not_found():
+    # The `empirical` model is constructed from the paper's numbers (slope -1.68 per
+    # Nm/kg x % stride, best 9.1 % below Power-Off, No-Exo 4.8 % below the best): a study run
+    # on it reproduces them by construction. Checked by hand at conditions the paper's chain
+    # does not mention, and with the literal published numbers, not the constants' names.
     p = make_cohort(3, seed=0)[0]
     p = type(p)(**{**p.__dict__, "intercept_pct": 0.0})
     rng = np.random.default_rng(0)
-    po = steady_net_w_per_kg("empirical", p, Delivered("power_off"), rng, trial_noise_sd_pct=0)
-    no = steady_net_w_per_kg("empirical", p, Delivered("no_exo"), rng, trial_noise_sd_pct=0)
-    best = steady_net_w_per_kg("empirical", p, Delivered("powered", 44.6, 0.11), rng,
-                               trial_noise_sd_pct=0)
-    # -1.68 x 0.11 x 44.6 = -8.24 % vs Power-Off (paper Fig. 5 surface)
-    assert 100 * (best / po - 1) == pytest.approx(-1.68 * 0.11 * 44.6, rel=1e-12)
+
+    def net(kind, *args):
+        return steady_net_w_per_kg("empirical", p, Delivered(kind, *args), rng, trial_noise_sd_pct=0)
+
+    po, no = net("power_off"), net("no_exo")
+    for end, mag in ((44.6, 0.11), (30.0, 0.05), (21.0, 0.08)):
+        assert 100 * (net("powered", end, mag) / po - 1) == pytest.approx(-1.68 * mag * end, rel=1e-9)
+    # -1.68 x 0.05 x 30 = -2.52 %: the hand value of one off-paper condition
+    assert 100 * (net("powered", 30.0, 0.05) / po - 1) == pytest.approx(-2.52, abs=1e-9)
     assert no == pytest.approx(p.net_walking_w_per_kg)
-    # at the paper's measured best (-9.1 %), No-Exo is 4.8 % below it
-    best_paper = po * (1 - 0.091)
-    assert 100 * (1 - no / best_paper) == pytest.approx(4.8, abs=1e-9)
+    # Power-Off over No-Exo: 1 / (0.952 x 0.909) - 1 = 15.558 % (paper 9.1 % and 4.8 %)
+    assert 100 * (po / no - 1) == pytest.approx(15.558, abs=1e-3)
     assert gross_w(p, 2.0) == pytest.approx((p.rest_w_per_kg + 2.0) * p.body_mass_kg)
 
 

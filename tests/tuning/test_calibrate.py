@@ -43,3 +43,27 @@ def test_the_committed_values_lie_in_the_searched_box():
     assert set(values) == set(BOX)
     for name, (lo, hi, _) in BOX.items():
         assert lo <= values[name] <= hi, name
+
+
+def test_twin_motor_step_response_has_the_calibrated_delay_and_lag():
+    # A small velocity step (below the acceleration limit) through the twin's motor: it must
+    # start moving after the calibrated transport delay (19.6 ms, docs/tuning.md, on the 1 ms
+    # tick: 20 ms) and reach 63 % of the step one calibrated lag (20.3 ms) later.
+    import numpy as np
+
+    from hipexo.twin import actuator as A
+    from hipexo.twin.config import TwinConfig
+
+    cfg = TwinConfig()
+    p = A.actuator_params(cfg)
+    state, line = A.new_actuator(p, np.zeros(2), np.full(2, 20.0))
+    step = 0.002  # m/s: 2 mm/s within one tick is far below the acceleration limit
+    v = []
+    for _ in range(200):
+        A.actuator_step(np.full(2, step), p, state, line)
+        v.append(state[0, A.V_M])
+    v = np.array(v)
+    delay_ms = int(np.argmax(v > 0))  # steps are 1 ms; step k has run k + 1 ticks
+    assert delay_ms == round(0.0196 / cfg.dt_s)
+    k63 = int(np.argmax(v >= (1 - math.exp(-1)) * step))
+    assert (k63 - delay_ms + 1) * cfg.dt_s == pytest.approx(0.0203, abs=1.5e-3)

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from hipexo.control import safety
 from hipexo.control.config import ControllerConfig, ProfileParams
 from hipexo.runtime.logfile import read_log, signal_names
 from hipexo.twin.config import TwinConfig
@@ -17,11 +16,38 @@ def default_trial():
 def test_default_condition_meets_the_issue_numbers(default_trial):
     m = default_trial.metrics
     assert min(m["strides"].values()) >= 45
-    assert m["within_stride_rmse_nm"] < 3.0
+    # docs/control.md (hipexo simulate --json, seed 0): 0.74 Nm, 0.053 Nm, 0.015 Nm^2 s
+    assert m["within_stride_rmse_nm"] == pytest.approx(0.74, rel=0.15)
+    assert m["between_stride_rmse_nm"] == pytest.approx(0.053, rel=0.3)
+    assert m["oscillation_level"] == pytest.approx(0.015, rel=0.3)
     assert abs(m["actual_end_timing_pct"] - 44.6) <= 3.0
     assert abs(m["actual_peak_magnitude_nm_per_kg"] - 0.11) <= 0.2 * 0.11
     assert m["fuse_trips"] == 0 and default_trial.faults == []
     assert m["peak_desired_torque_nm"] == pytest.approx(0.11 * 65.3, rel=2e-3)
+
+
+def _strides(t, x, hs, n=101):
+    """Each stride [hs_i, hs_i+1) resampled at n points by plain interpolation (a second
+    implementation of the time normalisation, for checking the metrics)."""
+    return np.array([np.interp(np.linspace(a, b, n), t, x) for a, b in zip(hs[:-1], hs[1:], strict=True)])
+
+
+def test_trial_metrics_agree_with_a_direct_recomputation(default_trial):
+    r = default_trial
+    t = r.signals["t_s"]
+    for leg in "rl":
+        hs = np.asarray(r.heel_strikes_s[leg])
+        hs = hs[(hs >= t[0]) & (hs <= t[-1])]
+        act = _strides(t, r.signals[f"actual_torque_nm_{leg}"], hs)
+        des = _strides(t, r.signals[f"desired_torque_nm_{leg}"], hs)
+        keep = r.stride_mask[leg]
+        assert keep.size == len(act) and keep.sum() >= 45
+        e = act[keep] - des[keep]
+        within = np.mean(np.sqrt(np.mean(e**2, axis=1)))
+        between = np.sqrt(np.mean(e.mean(axis=1) ** 2))
+        got = r.metrics["legs"][leg]
+        assert got["within_stride_rmse_nm"] == pytest.approx(within, rel=0.01)
+        assert got["between_stride_rmse_nm"] == pytest.approx(between, rel=0.03)
 
 
 def test_signals_follow_the_log_layout_and_physics(default_trial):
@@ -87,9 +113,10 @@ def test_reproducible_and_log_roundtrip(tmp_path):
 
 
 def test_stiffer_spring_raises_loop_gain():
-    soft = run_trial(twin=TwinConfig(spring_stiffness_n_per_m=892), duration_s=12.0).metrics
-    assert soft["within_stride_rmse_nm"] > run_trial(duration_s=12.0).metrics["within_stride_rmse_nm"]
-    assert safety.NONE == 0
+    soft = run_trial(twin=TwinConfig(spring_stiffness_n_per_m=892), duration_s=12.0)
+    default = run_trial(duration_s=12.0).metrics["within_stride_rmse_nm"]
+    assert soft.metrics["within_stride_rmse_nm"] > 1.2 * default
+    assert soft.faults == [] and soft.metrics["fuse_trips"] == 0
 
 
 def test_log_metrics_from_grf_heel_strikes_match_the_true_ones(default_trial, tmp_path):
