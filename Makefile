@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint setup clean
+.PHONY: demo test bench lint setup clean mutants
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,3 +33,11 @@ lint: $(STAMP)
 clean:
 	rm -rf $(VENV) runs .pytest_cache .mutants
 	find src tests benchmarks -name __pycache__ -type d -prune -exec rm -rf {} +
+
+# Mutation testing of control/ and analysis/tracking.py with cosmic-ray (installed here, not a
+# dependency of make test), in a copy under .mutants/, bounded by MUTANTS_BUDGET_S seconds
+# (a rerun continues what is pending); prints killed/survived/timeout and every survivor.
+MUTANTS_BUDGET_S ?= 1200
+mutants: $(STAMP)
+	$(BIN)/python -m pip install --quiet 'cosmic-ray>=8.4'
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python tools/mutants.py --budget-s $(MUTANTS_BUDGET_S)

@@ -7,6 +7,7 @@ explicit reset, torque only inside the profile's window, a finite bounded comman
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -18,7 +19,9 @@ from hipexo.control import safety
 from hipexo.control.config import ControllerConfig, ProfileParams
 from hipexo.control.controller import Controller
 
-PROPS = settings(max_examples=120, deadline=None, derandomize=True, database=None,
+# Bounded and deterministic for CI; `make mutants` lowers the count (interpreted, per mutant).
+EXAMPLES = int(os.environ.get("HIPEXO_PROPERTY_EXAMPLES", "120"))
+PROPS = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                  suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 BASE = assisting_rig()
 CFG = ControllerConfig()
@@ -162,7 +165,7 @@ def profiles(draw):
                          end_pct=(onset + rise + fall) % 100.0, magnitude_nm_per_kg=mag)  # fmt: skip
 
 
-@settings(PROPS, max_examples=60)
+@settings(PROPS, max_examples=max(10, EXAMPLES // 2))
 @given(profiles(), st.lists(st.floats(0.95, 1.35), min_size=8, max_size=14))
 def test_torque_only_inside_the_profile_window_and_never_above_its_peak(prof, strides):
     # irregular strides (some rejected, some late): the phase may saturate or restart
@@ -181,7 +184,7 @@ def test_torque_only_inside_the_profile_window_and_never_above_its_peak(prof, st
 _VALUE = st.one_of(st.floats(-2000.0, 2000.0), NONFINITE)
 
 
-@settings(PROPS, max_examples=80)
+@settings(PROPS, max_examples=max(10, 2 * EXAMPLES // 3))
 @given(st.lists(st.tuples(st.integers(0, 5), st.integers(0, 1), _VALUE), max_size=20),
        st.integers(200, 1500))  # fmt: skip
 def test_random_garbage_never_gives_a_non_finite_or_unbounded_command(edits, n):
