@@ -38,7 +38,7 @@ def virtual(tmp_path_factory):
     return out, json.loads((out / "results.json").read_text()), wall
 
 
-def test_json_keys_and_the_papers_trend(virtual):
+def test_json_keys_and_the_trend_built_into_the_virtual_participants(virtual):
     out, s, wall = virtual
     for key in KEYS:
         assert key in s
@@ -47,7 +47,8 @@ def test_json_keys_and_the_papers_trend(virtual):
     assert len(s["conditions"]) == 12
     m = s["model"]
     assert set(m) >= {"terms", "coefficients", "se", "p_values", "df_method"}
-    # the paper's finding: Mag x Tim kept, significant, negative (-1.68, p = 9e-4)
+    # planted, not found: the empirical model contains the paper's Mag x Tim slope (-1.68);
+    # the study must recover it: kept, significant, negative
     assert "Mag:Tim" in m["terms"]
     assert m["p_values"]["Mag:Tim"] < 0.05 and m["coefficients"]["Mag:Tim"] < 0
     assert "residual" in m["df_method"] and m["df"] == m["n_obs"] - len(m["terms"])

@@ -212,3 +212,25 @@ def test_addresses():
     assert not is_loopback("192.0.2.1")  # TEST-NET-1: never contacted, only classified
     with pytest.raises(InputError, match="--bind"):
         UdpDevice("192.0.2.1", 9870)
+
+
+@pytest.mark.parametrize("ahead_s", [0.002, 3600.0])
+def test_a_heartbeat_stamped_after_its_frame_faults_and_zeroes_commands(pair, ahead_s):
+    # the device says its heartbeat is newer than the frame: a restarted or jumped device
+    # clock. Unbounded, the host heartbeat time would lie ahead of now and stay "fresh".
+    from hipexo.control import safety
+    from hipexo.control.controller import Controller
+
+    peer, dev = pair
+    _connect(peer, dev)
+    peer.send(2, hb_age_ns=-int(ahead_s * 1e9))
+    _settle()
+    f = dev.read()
+    assert f.heartbeat_t_s == float("inf")
+    c = Controller()
+    assert np.all(c.tick_frame(f) == 0.0) and list(c.fault) == [safety.HEARTBEAT_FUTURE] * 2
+    assert np.all(dev.envelope([0.3, -0.2]) == 0.0) and dev.counts["envelope_zeroed"] == 1
+    peer.send(3, hb_age_ns=5_000_000)  # a sane frame: the bridge's heartbeat is back in range
+    _settle()
+    f = dev.read()
+    assert 0.004 <= f.t_s - f.heartbeat_t_s <= 0.05

@@ -75,3 +75,29 @@ def test_a_control_process_that_never_starts_is_not_left_behind(tmp_path):
         assert _children(os.getpid()) - before == set()
     finally:
         s.close()
+
+
+def test_a_log_whose_control_process_died_is_not_marked_complete(tmp_path):
+    import os
+    import signal
+
+    import pytest
+
+    from hipexo.runtime.logfile import read_log
+    from hipexo.runtime.supervisor import supervise
+
+    spec = SessionSpec(duration_s=20.0, rt_priority=None, seed=2)
+    before = _children(os.getpid())
+    killed = []
+
+    def on_status(st):
+        if not killed and st["rows"] > 300:  # the loop is running and logging: kill it
+            (pid,) = _children(os.getpid()) - before
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+    with pytest.raises(RuntimeError, match="exit code"):
+        supervise(spec, tmp_path / "run.h5", on_status=on_status, status_interval_s=0.05)
+    data, attrs = read_log(tmp_path / "run.h5")
+    assert killed and attrs["complete"] == 0 and attrs["stop_reason"] == "control-died"
+    assert 0.3 <= data["t_s"][-1] < 20.0  # what was logged before the death is kept

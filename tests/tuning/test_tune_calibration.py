@@ -37,6 +37,7 @@ def test_json_contract(tuned):
         for m in ("within_stride_rmse_nm", "between_stride_rmse_nm", "oscillation_level"):
             assert len(s[m]) == len(s["values"])
     assert set(result["best"]) == {"stiffness_n_per_m", "kp", "ki", "kd"}
+    assert result["note"].startswith("built in, not found")  # the choice is calibrated in
     assert len(_sweep(result, "stiffness")["values"]) == 9
     assert (out / "tuning.png").stat().st_size > 10_000
     csv = (out / "tuning_points.csv").read_text().splitlines()

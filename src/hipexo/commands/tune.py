@@ -8,6 +8,13 @@ import typer
 
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, emit, out_dir
 
+#: Every tune output says it: the twin was calibrated so that this rule picks the paper's values.
+BUILT_IN_NOTE = (
+    "built in, not found: the twin is calibrated (docs/tuning.md) so that this selection rule "
+    "picks the paper's choice (4438 N/m, Kp 95, Ki 0, Kd 0); on the twin that choice "
+    "confirms the calibration, it is no evidence about the real device"
+)
+
 
 def tune(
     magnitude: float = typer.Option(0.12, "--magnitude", help="peak torque, Nm/kg (the paper's high level)"),
@@ -43,6 +50,7 @@ def tune(
     table.to_csv(folder / "tuning_points.csv", index=False)
     plot_sweeps(result.sweeps, folder / "tuning.png")
     summary = {"sweeps": result.sweeps, "best": result.best, "simulated": True,
+               "note": BUILT_IN_NOTE,
                "points_csv": folder / "tuning_points.csv", "figure": folder / "tuning.png"}
     if not as_json:  # one line per sweep: its choice and the metrics there
         human = {}
@@ -53,4 +61,5 @@ def tune(
                 f"{s['within_stride_rmse_nm'][i]:.3f} Nm, between-stride "
                 f"{s['between_stride_rmse_nm'][i]:.4f} Nm, oscillation {s['oscillation_level'][i]:.4f} Nm^2 s")
         summary = human | {k: summary[k] for k in ("best", "simulated", "points_csv", "figure")}
+        summary["note"] = BUILT_IN_NOTE
     emit(summary, as_json, "hipexo tune (SIMULATED)")

@@ -10,13 +10,15 @@ What the bridge guarantees, whatever the network and the caller do:
   frame sequence are counted as lost;
 * time: the returned `SensorFrame` is stamped with the host's monotonic clock (the loop's),
   and the device's heartbeat time is carried over into that clock by its age (device clock
-  minus heartbeat, both device time), so the controller compares like with like;
+  minus heartbeat, both device time), so the controller compares like with like; a heartbeat
+  stamped after its own frame (negative age: a device clock that restarted or jumped) is
+  reported as +inf, which the controller faults on (`HEARTBEAT_FUTURE`);
 * silence: with no new frame the last one is repeated with the same load-cell sample id, so
   the controller's stale-sensor check (5 ms) faults to zero command; `silent_s` tells how long
   the device has been quiet (the session ends a run when the device is lost);
 * envelope: every command is made finite and clamped to +-v_max, and forced to zero while the
   newest frame is older than the stale limit, its force is above the software fuse or not a
-  number, or its remote stop is pressed. The controller does the same checks; the bridge
+  number, its remote stop is pressed or its heartbeat is stamped after the frame. The controller does the same checks; the bridge
   repeats them so that no caller can drive the motor past them.
 
 Example (needs a device listening; see `hipexo emulate`)::
@@ -249,8 +251,11 @@ class UdpDevice(Device):
         self._sample_id = f.sample_id
         self._remote_stop = f.remote_stop
         self.simulated = self.simulated or f.simulated
-        # heartbeat age in the device clock, carried into the host clock
-        self._heartbeat_s = (now_ns - (f.t_ns - f.heartbeat_ns)) * 1e-9
+        # heartbeat age in the device clock, carried into the host clock. A heartbeat stamped
+        # after the frame itself (a device clock that restarted or jumped) has no age: +inf,
+        # "in the future", which the controller faults on and the envelope zeroes.
+        age_ns = f.t_ns - f.heartbeat_ns
+        self._heartbeat_s = (now_ns - age_ns) * 1e-9 if age_ns >= 0 else math.inf
         if f.cmd_seq and 0 <= P.seq_delta(self._seq, f.cmd_seq) < _SENT_SLOTS:
             rtt = (now_ns - self._sent_ns[f.cmd_seq % _SENT_SLOTS]) / 1e6
             self.rtt_max_ms = max(self.rtt_max_ms, rtt)
@@ -269,6 +274,7 @@ class UdpDevice(Device):
             or time.monotonic_ns() - t > self.stale_ns
             or f.remote_stop
             or not all(x <= self.fuse_n for x in f.force_n)  # NaN compares False
+            or not f.t_ns - f.heartbeat_ns >= 0  # heartbeat stamped after its frame
         )
         if unsafe and np.any(v != 0.0):
             self.counts["envelope_zeroed"] += 1

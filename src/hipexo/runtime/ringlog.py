@@ -226,10 +226,13 @@ class LogWriter:
         self.flush_max_s = max(self.flush_max_s, time.perf_counter() - t0)
         return m
 
-    def close(self, *, attrs: dict | None = None, groups: dict | None = None) -> Path:
+    def close(
+        self, *, attrs: dict | None = None, groups: dict | None = None, complete: bool = True
+    ) -> Path:
         """Stop the thread, write what is left, close the file; then add final `attrs`
         and `groups` ({group: {name: array}}, e.g. loop timing) in a normal (non-SWMR)
-        session, and mark the log complete. Idempotent. Returns the path."""
+        session, and mark the log complete (`complete=False`: the run did not end cleanly,
+        e.g. its control process died). Idempotent. Returns the path."""
         if self._f is None:
             return self.path
         self._stop.set()
@@ -246,7 +249,7 @@ class LogWriter:
                 for name, values in arrays.items():
                     g.create_dataset(name, data=np.asarray(values))
             f.attrs["dropped_rows"] = np.int64(self.ring.dropped)
-            f.attrs["complete"] = np.uint8(1)
+            f.attrs["complete"] = np.uint8(1 if complete else 0)
         if self.error is not None:
             raise self.error
         return self.path

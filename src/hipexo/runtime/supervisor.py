@@ -207,6 +207,18 @@ def _raise_failure(result: dict | None, what: str) -> None:
     raise RuntimeError(f"control {what} failed: {result.get('error')}")
 
 
+def _stop_reason(state: int, reason_code: int, result: dict | None, killed: bool) -> str:
+    """Why the run ended, for the log: the session's own reason when it ended cleanly; else
+    "control-failed" (it reported an error) or "control-died" (no result: crashed, killed,
+    or hung and killed here). Such a log is not marked complete."""
+    if killed or result is None or "error" not in result and state != M.DONE:
+        return "control-died"
+    if "error" in result:
+        died = result.get("kind") == "internal" and "ended with exit code" in result["error"]
+        return "control-died" if died else "control-failed"
+    return M.REASONS.get(reason_code, "") or "stopped"
+
+
 def supervise(
     spec: X.SessionSpec,
     log_path: Path,
@@ -261,15 +273,18 @@ def supervise(
                     on_status(status(block))
             worker.join(spec.ramp_down_s + 5.0)
         finally:
+            killed = False
             if worker.alive():  # never leave a control loop running behind us
                 block.request(M.STOP)
                 worker.join(2.0)
+                killed = worker.alive()
                 worker.kill()  # hung: the device's own watchdog stops the motor (100 ms)
             result = worker.result()
             timing = block.record.summary()
             start, late, comp = block.record.arrays()
-            reason = M.REASONS.get(int(c[M.C_REASON]), "") or "stopped"
+            reason = _stop_reason(int(c[M.C_STATE]), int(c[M.C_REASON]), result, killed)
             log = writer.close(
+                complete=not reason.startswith("control-"),
                 attrs={
                     "stop_reason": reason,
                     "timing_json": json.dumps(timing.as_dict()),

@@ -92,6 +92,12 @@ def write_report(path: Path, result: dict, trials: pd.DataFrame, summary: pd.Dat
     workers = "".join(f"<tr><td>{html.escape(k)} (sum over workers)</td><td>{v:.2f}</td></tr>"
                       for k, v in timing.worker_s.items())
     figs = "".join(f"<h3>{html.escape(p.stem)}</h3>{_img(p)}" for p in figures if p.suffix == ".png")
+    # A simulated study on the "empirical" response model reproduces the paper by construction.
+    planted = ('<p class="banner">Built in, not found: the "empirical" response model contains '
+               "the paper's -1.68 (% per Nm/kg x % stride) slope, and its No-Exo penalty is "
+               "derived from the paper's 9.1 % and 4.8 %; agreement of the fitted model and the "
+               "best condition with the paper's numbers follows from how the virtual participants "
+               "were built.</p>" if sim and result.get("response_model") == "empirical" else "")
     doc = f"""<!doctype html><html><head><meta charset="utf-8">
 <title>hipexo study{' (SIMULATED)' if sim else ''}</title><style>{CSS}</style></head><body>
 <h1>Hip exoskeleton evaluation study{' - SIMULATED' if sim else ''}</h1>{banner}
@@ -114,7 +120,7 @@ peak {best['delivered_magnitude_nm_per_kg']:.3f} Nm/kg):
 {best['no_exo_below_best_pct']:.1f} % below it. Paper: -9.1 &plusmn; 12.5 % at 44.6 %,
 0.11 Nm/kg (p = 0.047), No-Exo 4.8 % below.</p>
 <p>Final mixed model (terms kept by backward elimination, REML): {', '.join(m['terms'])};
-dropped: {', '.join(m['dropped']) or 'none'}. Paper: -1.68 Mag x Tim, p = 9e-4.</p>
+dropped: {', '.join(m['dropped']) or 'none'}. Paper: -1.68 Mag x Tim, p = 9e-4.</p>{planted}
 <h2>Mixed models (final, REML; t-tests with df = {html.escape(m['df_method'])})</h2>
 {_model_rows(mtab)}
 <h2>Paired t-tests of net metabolic power</h2>

@@ -71,7 +71,7 @@ def plot_sweeps(sweeps: list[dict], path: Path, simulated: bool = True) -> Path:
     axes[0, 0].legend(frameon=False, fontsize=8)
     title = "Tuning sweeps"
     if simulated:
-        title += " (SIMULATED: hipexo digital twin)"
+        title += " (SIMULATED: hipexo digital twin, calibrated to give the paper's choice)"
     title += ("\npaper at its optimum: within-stride 1.06 Nm, between-stride 0.008 Nm, "
               "oscillation 0.014 Nm$^2$ s")
     fig.suptitle(title, fontsize=11)
