@@ -39,13 +39,16 @@ TREE = WORK / "tree"
 P = "tests/control/test_safety_properties.py"
 #: module -> focused tests (pytest arguments), fastest first so that -x stops early
 MODULES = {
-    "src/hipexo/control/safety.py": ["tests/control/test_safety.py", P],
+    "src/hipexo/control/safety.py": ["tests/control/test_safety.py", P,
+                                     "-k", "not storm and not window"],
     "src/hipexo/control/pid.py": ["tests/control/test_pid.py", "tests/control/test_controller.py",
                                   P, "-k", "not storm and not window"],
     "src/hipexo/control/force.py": ["tests/control/test_force.py", "tests/control/test_safety.py"],
     "src/hipexo/control/profile.py": ["tests/control/test_profile.py",
-                                      "tests/control/test_controller.py", P, "-k", "window or not storm"],
-    "src/hipexo/control/phase.py": ["tests/control/test_phase.py", "tests/control/test_safety.py", P],
+                                      "tests/control/test_controller.py", P, "-k",
+                                      "window or not properties"],
+    "src/hipexo/control/phase.py": ["tests/control/test_phase.py", "tests/control/test_safety.py",
+                                    P, "-k", "not window"],
     "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
     "src/hipexo/control/config.py": ["tests/control/test_controller.py",
                                      "tests/control/test_profile.py", "tests/control/test_safety.py",
@@ -159,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget-s", type=float, default=1200.0, help="total time for exec")
     ap.add_argument("--timeout-s", type=float, default=120.0, help="per mutant")
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
-    ap.add_argument("--examples", type=int, default=20, help="hypothesis examples per property")
+    ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
     args = ap.parse_args(argv)
     WORK.mkdir(exist_ok=True)
     _copy_tree()

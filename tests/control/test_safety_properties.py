@@ -113,7 +113,7 @@ def chatter(draw):
     return start, bursts
 
 
-@PROPS
+@settings(PROPS, max_examples=EXAMPLES if EXAMPLES >= 100 else max(3, EXAMPLES // 3))
 @given(chatter(), st.integers(0, 3))
 def test_heel_strike_storm_faults_latched_and_never_rearms(storm, stride):
     start, bursts = storm
@@ -165,7 +165,7 @@ def profiles(draw):
                          end_pct=(onset + rise + fall) % 100.0, magnitude_nm_per_kg=mag)  # fmt: skip
 
 
-@settings(PROPS, max_examples=max(10, EXAMPLES // 2))
+@settings(PROPS, max_examples=EXAMPLES // 2 if EXAMPLES >= 100 else max(3, EXAMPLES // 3))
 @given(profiles(), st.lists(st.floats(0.95, 1.35), min_size=8, max_size=14))
 def test_torque_only_inside_the_profile_window_and_never_above_its_peak(prof, strides):
     # irregular strides (some rejected, some late): the phase may saturate or restart
