@@ -37,23 +37,24 @@ WORK = ROOT / ".mutants"
 TREE = WORK / "tree"
 
 P = "tests/control/test_safety_properties.py"
+B = "tests/control/test_boundaries.py"
 #: module -> focused tests (pytest arguments), fastest first so that -x stops early
 MODULES = {
-    "src/hipexo/control/safety.py": ["tests/control/test_safety.py", P,
+    "src/hipexo/control/safety.py": [B, "tests/control/test_safety.py", P,
                                      "-k", "not storm and not window"],
-    "src/hipexo/control/pid.py": ["tests/control/test_pid.py", "tests/control/test_controller.py",
+    "src/hipexo/control/pid.py": [B, "tests/control/test_pid.py", "tests/control/test_controller.py",
                                   P, "-k", "not storm and not window"],
     "src/hipexo/control/force.py": ["tests/control/test_force.py", "tests/control/test_safety.py"],
-    "src/hipexo/control/profile.py": ["tests/control/test_profile.py",
+    "src/hipexo/control/profile.py": [B, "tests/control/test_profile.py",
                                       "tests/control/test_controller.py", P, "-k",
                                       "window or not properties"],
-    "src/hipexo/control/phase.py": ["tests/control/test_phase.py", "tests/control/test_safety.py",
+    "src/hipexo/control/phase.py": [B, "tests/control/test_phase.py", "tests/control/test_safety.py",
                                     P, "-k", "not window"],
     "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
     "src/hipexo/control/config.py": ["tests/control/test_controller.py",
                                      "tests/control/test_profile.py", "tests/control/test_safety.py",
                                      "tests/control/test_phase.py", "tests/control/test_pid.py"],
-    "src/hipexo/control/controller.py": ["tests/control/test_safety.py",
+    "src/hipexo/control/controller.py": [B, "tests/control/test_safety.py",
                                          "tests/control/test_controller.py",
                                          "tests/control/test_phase.py", P],
 }
@@ -123,6 +124,13 @@ def _skip_decorators(db: Path, source: Path) -> None:
     con.close()
 
 
+def _forget_survivors(db: Path) -> None:
+    con = sqlite3.connect(db)
+    con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
+    con.commit()
+    con.close()
+
+
 def _outcomes(db: Path) -> dict:
     """Counts per outcome and the survivors' (line, operator, occurrence)."""
     con = sqlite3.connect(db)
@@ -162,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget-s", type=float, default=1200.0, help="total time for exec")
     ap.add_argument("--timeout-s", type=float, default=120.0, help="per mutant")
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
+    ap.add_argument("--recheck", action="store_true",
+                    help="test the survivors of earlier runs again (after adding tests)")
     ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
     args = ap.parse_args(argv)
     WORK.mkdir(exist_ok=True)
@@ -181,6 +191,8 @@ def main(argv: list[str] | None = None) -> int:
     report = {}
     for module in selected:
         _, db = _session(module, args.timeout_s)
+        if args.recheck:
+            _forget_survivors(db)
         left = t_end - time.monotonic()
         if left > 0:
             try:

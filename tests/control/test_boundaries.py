@@ -1,0 +1,136 @@
+"""Each safety check and trigger at its exact boundary (values chosen so that the floating-point
+comparison is an exact equality): one side passes, the other faults. These pin the comparison
+operators themselves (< against <=), which tests with ordinary values cannot tell apart."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hipexo.control import safety
+from hipexo.control import state as S
+from hipexo.control.config import ControllerConfig
+from hipexo.control.phase import register_heel_strike, schmitt_step, stride_pct
+from hipexo.control.pid import pid_step
+from hipexo.control.profile import profile_spans
+
+LC = (-50.0, 1000.0, 300.0)  # plausible range and fuse, N
+
+
+@pytest.mark.parametrize(
+    "force, code",
+    [(-50.0, safety.NONE), (np.nextafter(-50.0, -100.0), safety.SENSOR_RANGE),
+     (300.0, safety.NONE), (np.nextafter(300.0, 1e3), safety.FORCE_MEASURED),
+     (1000.0, safety.FORCE_MEASURED), (np.nextafter(1000.0, 2e3), safety.SENSOR_RANGE),
+     (math.inf, safety.SENSOR_RANGE), (-math.inf, safety.SENSOR_RANGE), (math.nan, safety.SENSOR_NAN)],
+)  # fmt: skip
+def test_load_cell_check_at_its_bounds(force, code):
+    assert safety.check_load_cell(float(force), *LC) == code
+
+
+def test_heartbeat_window_edges_are_exact():
+    timeout, fut = 0.2, 0.001
+    old = timeout - 1e-9  # the check's own edge: an age of exactly this is lost
+    assert safety.check_remote(0.0, False, -old, timeout, fut) == safety.HEARTBEAT_LOSS
+    assert safety.check_remote(0.0, False, -np.nextafter(old, 0.0), timeout, fut) == safety.NONE
+    new = -fut - 1e-9  # an age of exactly this is still accepted, a hair younger is not
+    assert safety.check_remote(0.0, False, -new, timeout, fut) == safety.NONE
+    assert safety.check_remote(0.0, False, -np.nextafter(new, -1.0), timeout, fut) == \
+        safety.HEARTBEAT_FUTURE  # fmt: skip
+    assert safety.check_remote(0.0, True, 0.0, timeout, fut) == safety.REMOTE_STOP
+    assert safety.check_remote(0.0, False, math.nan, timeout, fut) == safety.HEARTBEAT_LOSS
+
+
+def test_sample_check_order_and_age():
+    stale = 0.005
+    # new id: accepted and restamped; same id: ages; smaller id or NaN: fault, state kept
+    assert safety.check_sample(1.0, 8.0, 7.0, 0.5, stale) == (safety.NONE, 8.0, 1.0)
+    assert safety.check_sample(1.0, 8.0, math.nan, math.nan, stale) == (safety.NONE, 8.0, 1.0)
+    assert safety.check_sample(1.0, 8.0, 8.0, math.nan, stale) == (safety.NONE, 8.0, 1.0)
+    edge = stale - 1e-9  # exactly the edge: stale; a hair younger: fresh
+    assert safety.check_sample(edge, 8.0, 8.0, 0.0, stale) == (safety.SENSOR_STALE, 8.0, 0.0)
+    assert safety.check_sample(np.nextafter(edge, 0.0), 8.0, 8.0, 0.0, stale)[0] == safety.NONE
+    assert safety.check_sample(1.0, 7.0, 8.0, 0.9, stale) == (safety.SAMPLE_ORDER, 8.0, 0.9)
+    assert safety.check_sample(1.0, math.nan, 8.0, 0.9, stale) == (safety.SAMPLE_ORDER, 8.0, 0.9)
+
+
+def test_schmitt_trigger_thresholds_are_inclusive_as_documented():
+    on, off, min_off = 50.0, 20.0, 0.1
+    nan = math.nan
+    # exactly at the off-threshold is not "below" it: the off-time does not start
+    assert math.isnan(schmitt_step(1.0, 20.0, 0.0, nan, 30.0, 0.999, on, off, min_off)[1])
+    # below it for exactly the minimum (less the 1e-9 tolerance): armed; a hair less: not
+    edge = min_off - 1e-9
+    assert schmitt_step(edge, 0.0, 0.0, 0.0, 0.0, 0.0, on, off, min_off)[0] == 1.0
+    assert schmitt_step(np.nextafter(edge, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0, on, off, min_off)[0] == 0.0
+    # armed, GRF exactly at the on-threshold: a heel strike, interpolated to this sample
+    armed, start, t_hs = schmitt_step(2.0, 50.0, 1.0, nan, 0.0, 1.999, on, off, min_off)
+    assert (armed, t_hs) == (0.0, 2.0) and math.isnan(start)
+    # the previous sample already at the threshold: no interpolation back to it
+    assert schmitt_step(2.0, 60.0, 1.0, nan, 50.0, 1.999, on, off, min_off)[2] == 2.0
+    # the crossing between 0 N and 100 N lies halfway between the samples
+    assert schmitt_step(2.0, 100.0, 1.0, nan, 0.0, 1.0, on, off, min_off)[2] == 1.5
+    assert math.isnan(schmitt_step(2.0, 49.0, 1.0, nan, 0.0, 1.0, on, off, min_off)[2])
+
+
+def _legs(**cfg):
+    legs, _, _ = S.new_state()
+    return legs, ControllerConfig(**cfg).to_params()
+
+
+@pytest.mark.parametrize("d, ok", [(0.5, True), (0.5 - 2**-20, False), (2.0, True), (2.0 + 2**-20, False)])
+def test_stride_duration_bounds_are_inclusive(d, ok):
+    legs, p = _legs(stride_min_s=0.5, stride_max_s=2.0)
+    register_heel_strike(1.0, legs, 0, p)
+    assert register_heel_strike(1.0 + d, legs, 0, p) is ok
+
+
+@pytest.mark.parametrize("d, ok", [(0.75, True), (0.75 - 2**-20, False), (1.25, True), (1.25 + 2**-20, False)])
+def test_acceptance_ratio_bounds_are_inclusive(d, ok):
+    legs, p = _legs()
+    for x in (0.0, 1.0, 2.0, 3.0):  # three 1 s strides: T_est = 1 exactly
+        register_heel_strike(x, legs, 0, p)
+    assert legs[0, S.L_T_EST] == 1.0
+    assert register_heel_strike(3.0 + d, legs, 0, p) is ok
+
+
+def test_period_is_the_mean_of_the_last_four_with_a_four_stride_average():
+    legs, p = _legs(stride_average_count=4)
+    times = np.cumsum([0.0, 1.0, 1.1, 1.2, 0.9, 1.05, 1.15])
+    for x in times:
+        register_heel_strike(x, legs, 0, p)
+    assert legs[0, S.L_T_EST] == pytest.approx((1.2 + 0.9 + 1.05 + 1.15) / 4, rel=1e-12)
+    assert legs[0, S.L_N_ACC] == 6
+
+
+def test_stride_pct_clamps_to_0_and_100():
+    assert stride_pct(1.0, 1.0, 1.1) == 0.0
+    assert stride_pct(0.5, 1.0, 1.1) == 0.0  # before the heel strike (cannot happen in a tick)
+    assert stride_pct(1.0 + 1.1, 1.0, 1.1) == pytest.approx(100.0)
+    assert stride_pct(1.0, 1.0, math.nan) == 0.0
+
+
+def test_pid_clamps_are_symmetric_and_nan_never_leaves():
+    nan = math.nan
+    assert pid_step(-1000.0, 0.0, 1e-3, 1.0, 0.0, 0.0, 0.6, 0.0, 30.0, 0.0, nan)[0] == -0.6
+    integ, filt = 0.0, nan
+    for _ in range(100):  # -10 N for 0.1 s = -1 N s, clamped at -0.3 N s
+        v, integ, filt = pid_step(-10.0, 0.0, 1e-3, 0.0, 2.0, 0.0, 0.6, 0.3, 30.0, integ, filt)
+    assert integ == pytest.approx(-0.3) and v == pytest.approx(-0.6)
+    # a NaN error: zero command, the integral (NaN) dropped
+    v, integ, _ = pid_step(nan, 0.0, 1e-3, 1.0, 1.0, 0.0, 0.6, 0.3, 30.0, 0.1, nan)
+    assert v == 0.0 and integ == 0.0
+    # an infinite error: zero command (not the clamp's +v_max), the clamped integral kept
+    v, integ, _ = pid_step(math.inf, 0.0, 1e-3, 1.0, 1.0, 0.0, 0.6, 0.3, 30.0, 0.1, nan)
+    assert v == 0.0 and integ == 0.3
+
+
+@pytest.mark.parametrize("onset, peak, end", [(0.0, 30.0, 60.0), (100.0, 17.0, 44.6)])
+def test_timings_at_0_and_100_pct_are_valid(onset, peak, end):
+    rise, fall = profile_spans(onset, peak, end)
+    assert rise + fall < 100.0
+
+
+def test_rise_plus_fall_of_exactly_100_pct_is_rejected():
+    with pytest.raises(ValueError, match="< 100"):
+        profile_spans(10.0, 60.0, 10.0)
