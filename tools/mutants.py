@@ -77,7 +77,7 @@ def _copy_tree() -> None:
     """Fresh copy of the tracked sources and tests (what a mutant may touch is only here)."""
     if TREE.exists():
         shutil.rmtree(TREE)
-    for part in ("src", "tests", "pyproject.toml"):
+    for part in ("src", "tests", "docs", "pyproject.toml"):
         src = ROOT / part
         if src.is_dir():
             shutil.copytree(src, TREE / part, ignore=shutil.ignore_patterns("__pycache__"))

@@ -134,3 +134,22 @@ def test_timings_at_0_and_100_pct_are_valid(onset, peak, end):
 def test_rise_plus_fall_of_exactly_100_pct_is_rejected():
     with pytest.raises(ValueError, match="< 100"):
         profile_spans(10.0, 60.0, 10.0)
+
+
+def test_fault_codes_are_the_documented_log_values():
+    # The codes are stored in every log (fault_r/l) and listed in docs/control.md: a change of
+    # number would misread old logs. Pinned here literally, and against the docs' table.
+    from pathlib import Path
+
+    codes = {"NONE": 0, "FORCE_MEASURED": 1, "FORCE_COMMANDED": 2, "SENSOR_NAN": 3,
+             "SENSOR_RANGE": 4, "SENSOR_STALE": 5, "REMOTE_STOP": 6, "HEARTBEAT_LOSS": 7,
+             "NO_HEEL_STRIKE": 8, "OTHER_LEG": 9, "CLOCK": 10, "SENSOR_ANGLE": 11,
+             "SENSOR_GRF": 12, "SAMPLE_ORDER": 13, "HEARTBEAT_FUTURE": 14,
+             "IMPLAUSIBLE_STRIDE": 15}  # fmt: skip
+    assert {k: getattr(safety, k) for k in codes} == codes
+    assert set(safety.FAULT_REASONS) == set(safety.FAULT_NAMES) == set(codes.values())
+    doc = Path(__file__).resolve().parents[2] / "docs" / "control.md"
+    rows = [line.split("|")[1].strip() for line in doc.read_text().splitlines()
+            if line.startswith("| ") and line.split("|")[1].strip().isdigit()]  # fmt: skip
+    assert [int(r) for r in rows] == list(range(1, 16))
+    assert safety.FUSE_CODES == (1, 2)
