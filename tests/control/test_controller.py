@@ -106,3 +106,69 @@ def test_integrator_runs_only_while_assisting_and_resets_when_assistance_is_off(
     assert phases["on"] > 2000 and phases["off"] > 3000
     assert peak > 10.0  # it did integrate (> 10 N s): Ki x integral > 1e-4 m/s
     assert np.all(c.legs[:, S.L_INTEG] == 0.0) and not c.assist_on.any()  # after the ramp-down
+
+
+def test_fade_in_level_rises_by_dt_over_the_period_estimate(walker):
+    from hipexo.control import state as S
+
+    w = walker()
+    w.run(3.4)
+    while not w.c.assist_on[0]:  # to the first assisting tick: level dt / T_est
+        w.run(0.001)
+    t_est = w.c.stride_period_s[0]
+    levels = [w.c.legs[0, S.L_LEVEL]]
+    for _ in range(300):
+        w.run(0.001)
+        levels.append(w.c.legs[0, S.L_LEVEL])
+    np.testing.assert_allclose(levels, np.arange(1, 302) * 1e-3 / t_est, rtol=1e-6)
+
+
+def test_resume_after_a_ramp_down_fades_back_to_the_full_profile(walker):
+    w = walker()
+    w.run(7.0)
+    w.c.ramp_down(0.3)
+    w.run(1.0)
+    w.c.resume()
+    rec = w.run(3.0)
+    t, tau = rec["t"], rec["tau"][:, 0]
+    assert rec["assist"][:, 0].all()
+    assert tau[t < t[0] + 1.0].max() < 0.9 * 7.183  # fading in again over one stride
+    assert tau[t > t[0] + 1.2].max() == pytest.approx(0.11 * 65.3, rel=2e-3)
+
+
+def test_ramp_down_of_zero_stops_torque_one_tick_after_the_ramp_starts(walker):
+    w = walker()
+    w.run(7.0)
+    w.c.ramp_down(0.0)
+    rec = w.run(1.2)  # the ramp starts at the first tick (still at 1), ends at once
+    assert np.all(rec["tau"][1:] == 0.0) and not rec["assist"][1:].any() and not w.c.fault.any()
+    assert rec["tau"][0, 0] > 0.0
+
+
+def test_leg_names():
+    from hipexo.control.controller import Controller
+
+    c = Controller()
+    assert c.fault_reason(0) == c.fault_reason("r") == c.fault_reason("right") == "no fault"
+    assert c.fault_reason(1) == c.fault_reason("l") == c.fault_reason("left") == "no fault"
+    with pytest.raises(ValueError, match="leg"):
+        c.fault_reason(2)
+
+
+def test_a_fault_zeroes_level_integral_and_force_command_and_reset_starts_from_new_strides(walker):
+    from hipexo.control import safety
+    from hipexo.control import state as S
+
+    w = walker(ControllerConfig(ki=0.02), stride_s=1.1)
+    w.run(6.0)
+    assert np.all(w.c.legs[:, S.L_LEVEL] == 1.0) and np.all(w.c.legs[:, S.L_INTEG] != 0.0)
+    rec = w.run(0.5, remote_stop=True)
+    assert np.all(rec["force"][0] == 0.0) and np.all(rec["v"] == 0.0)
+    assert np.all(w.c.legs[:, S.L_LEVEL] == 0.0) and np.all(w.c.legs[:, S.L_INTEG] == 0.0)
+    assert list(w.c.fault) == [safety.REMOTE_STOP] * 2
+    w.c.reset_faults()
+    w.stride_s = 1.0  # walking faster after the reset: the estimate holds only new strides
+    w.t = np.ceil(w.t)  # contacts at 0.2 (+0.5) + whole seconds from here on
+    w.run(2.0)
+    np.testing.assert_allclose(w.c.stride_period_s, 1.0, atol=2e-3)
+    assert not w.c.fault.any()
