@@ -39,24 +39,24 @@ TREE = WORK / "tree"
 P = "tests/control/test_safety_properties.py"
 B = "tests/control/test_boundaries.py"
 #: module -> focused tests (pytest arguments), fastest first so that -x stops early
-MODULES = {
+MODULES = {  # in order of priority: what a budget leaves pending comes last
     "src/hipexo/control/safety.py": [B, "tests/control/test_safety.py", P,
                                      "-k", "not storm and not window"],
+    "src/hipexo/control/phase.py": [B, "tests/control/test_phase.py", "tests/control/test_safety.py",
+                                    P, "-k", "not window"],
     "src/hipexo/control/pid.py": [B, "tests/control/test_pid.py", "tests/control/test_controller.py",
                                   P, "-k", "not storm and not window"],
     "src/hipexo/control/force.py": ["tests/control/test_force.py", "tests/control/test_safety.py"],
-    "src/hipexo/control/profile.py": [B, "tests/control/test_profile.py",
-                                      "tests/control/test_controller.py", P, "-k",
-                                      "window or not properties"],
-    "src/hipexo/control/phase.py": [B, "tests/control/test_phase.py", "tests/control/test_safety.py",
-                                    P, "-k", "not window"],
-    "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
-    "src/hipexo/control/config.py": ["tests/control/test_controller.py",
-                                     "tests/control/test_profile.py", "tests/control/test_safety.py",
-                                     "tests/control/test_phase.py", "tests/control/test_pid.py"],
     "src/hipexo/control/controller.py": [B, "tests/control/test_safety.py",
                                          "tests/control/test_controller.py",
                                          "tests/control/test_phase.py", P],
+    "src/hipexo/control/profile.py": [B, "tests/control/test_profile.py",
+                                      "tests/control/test_controller.py", P, "-k",
+                                      "window or not properties"],
+    "src/hipexo/control/config.py": ["tests/control/test_controller.py",
+                                     "tests/control/test_profile.py", "tests/control/test_safety.py",
+                                     "tests/control/test_phase.py", "tests/control/test_pid.py"],
+    "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,
@@ -105,6 +105,8 @@ def _session(module: str, timeout_s: float) -> tuple[Path, Path]:
             old.unlink()
         subprocess.run(["cosmic-ray", "init", str(config), str(db)], cwd=TREE, check=True)
         subprocess.run(["cr-filter-operators", str(db), str(config)], cwd=TREE, check=True)
+        # `# pragma: no mutate` marks a line whose mutants are argued equivalent beside it
+        subprocess.run(["cr-filter-pragma", str(db)], cwd=TREE, check=True)
         _skip_decorators(db, TREE / module)
     return config, db
 
