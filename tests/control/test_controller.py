@@ -172,3 +172,13 @@ def test_a_fault_zeroes_level_integral_and_force_command_and_reset_starts_from_n
     w.run(2.0)
     np.testing.assert_allclose(w.c.stride_period_s, 1.0, atol=2e-3)
     assert not w.c.fault.any()
+
+
+def test_diagnostic_counters_count_ticks_and_heel_strikes(walker):
+    from hipexo.control import state as S
+
+    w = walker()
+    w.run(5.0)
+    assert w.c.shared[S.S_N_TICKS] == 5000
+    # contacts at 0.2, 1.3, 2.4, 3.5, 4.6 s (right) and 0.75, 1.85, 2.95, 4.05 s (left)
+    assert list(w.c.legs[:, S.L_N_HS]) == [5.0, 4.0]
