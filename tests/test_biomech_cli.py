@@ -14,8 +14,8 @@ from hipexo.cli import main
 from hipexo.commands.common import SIMULATED_LABEL
 from hipexo.io.c3d import write_c3d
 from hipexo.io.external_loads import ExternalForceSpec, ExternalLoadsSpec, write_external_loads
+from hipexo.io.logfile import write_log
 from hipexo.io.opensim_files import write_table
-from hipexo.runtime.logfile import write_log
 
 
 def _gait():

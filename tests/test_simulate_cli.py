@@ -33,7 +33,7 @@ def test_zero_magnitude_and_flags_reach_the_configs(capsys, tmp_path):
     assert code == 0, err
     d = json.loads(out)
     assert d["peak_desired_torque_nm"] == 0.0 and d["within_stride_rmse_nm"] < 0.5
-    from hipexo.runtime.logfile import read_log
+    from hipexo.io.logfile import read_log
 
     _, attrs = read_log(tmp_path / "trial.h5")
     cfg = json.loads(attrs["config_json"])

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from hipexo.control.config import ControllerConfig, ProfileParams
-from hipexo.runtime.logfile import signal_names
+from hipexo.io.logfile import signal_names
 
 
 def test_assistance_fades_in_over_one_stride_to_the_profile(walker):

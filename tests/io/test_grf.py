@@ -6,8 +6,8 @@ import pytest
 from hipexo.errors import InputError
 from hipexo.io.external_loads import ExternalForceSpec, ExternalLoadsSpec, write_external_loads
 from hipexo.io.grf import load_grf, load_leg_signal
+from hipexo.io.logfile import write_log
 from hipexo.io.opensim_files import write_table
-from hipexo.runtime.logfile import write_log
 
 T = np.arange(0, 2, 0.001)
 FR = np.column_stack([np.sin(T), 700 + 100 * np.cos(T), 0.1 * T])

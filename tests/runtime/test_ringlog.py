@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
-from hipexo.runtime.logfile import read_log, signal_names
+from hipexo.io.logfile import read_log, signal_names
 from hipexo.runtime.ringlog import LogWriter, Ring, RingLog
 
 

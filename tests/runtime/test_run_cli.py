@@ -19,7 +19,7 @@ import pytest
 from hipexo.control import safety
 from hipexo.control.config import ControllerConfig
 from hipexo.control.controller import Controller
-from hipexo.runtime.logfile import read_log
+from hipexo.io.logfile import read_log
 
 KEYS = {"mean_rate_hz", "period_p99_error_ms", "period_max_ms", "overruns", "faults", "log"}
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from hipexo.runtime.logfile import signal_names
+from hipexo.io.logfile import signal_names
 from hipexo.runtime.session import ControlSession, SessionSpec, shared_block
 from hipexo.runtime.shared import LOG_SIGNALS
 

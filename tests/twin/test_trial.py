@@ -3,7 +3,7 @@ import pytest
 
 from hipexo.control import safety
 from hipexo.control.config import ControllerConfig, ProfileParams
-from hipexo.runtime.logfile import read_log, signal_names
+from hipexo.io.logfile import read_log, signal_names
 from hipexo.twin.config import TwinConfig
 from hipexo.twin.faults import EXPECTED_CODE, FAULT_KINDS
 from hipexo.twin.trial import run_trial

@@ -159,7 +159,7 @@ def _from_c3d(path: Path, external_loads, right, left, up_axis: str, forward_axi
 
 
 def _from_log(path: Path) -> GrfTrial:
-    from hipexo.runtime.logfile import read_log
+    from hipexo.io.logfile import read_log
 
     signals, attrs = read_log(path)
     missing = [f"grf_vertical_n_{leg}" for leg in LEGS if f"grf_vertical_n_{leg}" not in signals]
@@ -220,7 +220,7 @@ def load_leg_signal(path: Path | str, base: str) -> tuple[np.ndarray, dict[str, 
         raise InputError(f"{path}: no such file")
     suffix = path.suffix.lower()
     if suffix in _LOG_SUFFIXES:
-        from hipexo.runtime.logfile import read_log
+        from hipexo.io.logfile import read_log
 
         columns, _ = read_log(path)
         time_name = "t_s"

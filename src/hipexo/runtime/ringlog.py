@@ -3,7 +3,7 @@
 The control loop calls `Ring.push(row)` once per tick: one numpy row copy into preallocated
 memory and a counter increment, bounded cost, no allocation, no lock, no file I/O. A writer
 (`LogWriter`, a thread) wakes every `flush_interval_s`, copies the new rows out, appends them
-to the log's resizable 1-D datasets (`hipexo.runtime.logfile` format), updates the root attribute
+to the log's resizable 1-D datasets (`hipexo.io.logfile` format), updates the root attribute
 ``n_written`` and flushes the file. A process killed at any moment therefore loses at most
 the rows of the last interval plus one flush (default 50 ms + ~1 ms, the goal is 100 ms).
 
@@ -31,7 +31,7 @@ import numpy as np
 from h5py import h5s
 
 from hipexo.config.defaults import LOG_FLUSH_INTERVAL_S
-from hipexo.runtime import logfile
+from hipexo.io import logfile
 
 #: Default writer wake-up interval, s: half the 100 ms a killed run may lose [choice].
 DEFAULT_FLUSH_INTERVAL_S = LOG_FLUSH_INTERVAL_S
@@ -127,7 +127,7 @@ class LogWriter:
     ring : the ring the loop pushes into.
     flush_interval_s : writer period, s (on absolute deadlines: a slow flush does not
         push the next one back).
-    simulated, config, attrs : root attributes (`hipexo.runtime.logfile`).
+    simulated, config, attrs : root attributes (`hipexo.io.logfile`).
     rt_priority : optional SCHED_FIFO priority of the writer thread (best effort): a busy
         machine then cannot starve the crash-safety flushes. Keep it below the loop's.
     """
@@ -256,7 +256,7 @@ class RingLog:
     """A ring and its writer thread in one object: the in-process logger of a loop.
 
     >>> import tempfile, pathlib
-    >>> from hipexo.runtime.logfile import read_log
+    >>> from hipexo.io.logfile import read_log
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "log.h5"
     >>> log = RingLog(p, ["t_s", "x"], simulated=True).start()
     >>> for k in range(10):

@@ -27,7 +27,7 @@ from hipexo.runtime.ringlog import Ring
 #: the order of its `out` array, so one slice copies them), the sensor values, then the rest
 #: of what the controller read (its clock `device_t_s`, load-cell sample id, remote stop,
 #: heartbeat time), so that a log replays the control law exactly. Every standard signal of
-#: `hipexo.runtime.logfile` is among them.
+#: `hipexo.io.logfile` is among them.
 LOG_SIGNALS = (
     [f"{name}_{leg}" for leg in "rl" for name in S.OUT_SIGNALS]
     + [f"{base}_{leg}" for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")

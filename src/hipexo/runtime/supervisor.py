@@ -29,9 +29,9 @@ import numpy as np
 
 from hipexo.control import safety
 from hipexo.errors import InputError
+from hipexo.io.logfile import read_log
 from hipexo.runtime import session as X
 from hipexo.runtime import shared as M
-from hipexo.runtime.logfile import read_log
 from hipexo.runtime.ringlog import LogWriter
 from hipexo.runtime.timing import TimingSummary
 

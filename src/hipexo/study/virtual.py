@@ -62,7 +62,7 @@ def simulate_trial(task: dict) -> dict:
     end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
     """
     from hipexo.control.config import ControllerConfig, ProfileParams
-    from hipexo.runtime.logfile import write_log
+    from hipexo.io.logfile import write_log
     from hipexo.twin.config import TwinConfig
     from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
     from hipexo.twin.trial import run_trial

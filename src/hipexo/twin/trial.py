@@ -106,7 +106,7 @@ class TrialResult:
     def write_log(self, path: Path) -> Path:
         """Write the HDF5 log (every 1 kHz signal, both legs), labelled simulated."""
         # The log format belongs to the runtime layer; imported here only, on demand.
-        from hipexo.runtime.logfile import write_log
+        from hipexo.io.logfile import write_log
         # JSON attributes: read_log treats every 1-D dataset as a signal of the log's length
         hs = {leg: np.asarray(v).tolist() for leg, v in self.heel_strikes_s.items()}
         attrs = {"heel_strikes_s_json": json.dumps(hs)}
@@ -116,7 +116,7 @@ class TrialResult:
 
 
 def _signals(t, streams, theta, rec, diag) -> dict[str, np.ndarray]:
-    from hipexo.runtime.logfile import signal_names  # the log layout's names and order
+    from hipexo.io.logfile import signal_names  # the log layout's names and order
     per = {
         "stride_pct": rec[S.O_STRIDE_PCT],
         "desired_torque_nm": rec[S.O_DES_TORQUE],
