@@ -32,6 +32,10 @@ def study(
         "hierarchical", "--elimination",
         help="hierarchical: Mag:Tim stays while Mag:Tim2 is in; plain: any term may go first.",
     ),
+    formats: str = typer.Option(
+        "h5", "--formats",
+        help="Recordings of a virtual study: h5 (compact HDF5), mot, sto (OpenSim text); comma list.",
+    ),
     plan: bool = typer.Option(
         False, "--plan", help="Only write the schedule (schedule.csv) for a session, then exit."
     ),
@@ -48,8 +52,10 @@ def study(
         raise InputError("--participants must be at least 2: the mixed models need two (--plan takes 1)")
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
+    from hipexo.study.recordings import parse_formats
+
     folder = out_dir("study", out)
-    opts = StudyOptions(n_participants=participants, seed=seed, model=model,
+    opts = StudyOptions(formats=parse_formats(formats), n_participants=participants, seed=seed, model=model,
                         time_scale=time_scale, workers=workers, scheduler=scheduler,
                         predictors=predictors.lower(), elimination=elimination.lower(),
                         progress=not as_json)

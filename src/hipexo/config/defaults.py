@@ -174,3 +174,17 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- study recordings: compact HDF5 resolution per signal kind [choice, docs/study.md] -------
+# Stored as integer counts x resolution (hipexo.io.logfile compact logs), like a DAQ's ADC
+# counts; each resolution lies 100x or more below the signal's noise or its sensor's resolution
+# (GRF_NOISE_N 1 N, load-cell noise ~1 N, encoder ~1e-4 rad).
+RECORDING_RESOLUTION = {
+    "force_n": 0.01,  # GRF and load-cell force, N
+    "torque_nm": 1e-4,  # exo torques and hip moments, Nm
+    "cop_m": 1e-5,  # centre of pressure, m
+    "angle_rad": 1e-6,  # hip angle, rad
+    "velocity_m_per_s": 1e-6,  # motor velocity command, m/s
+    "stride_pct": 1e-4,  # % of stride
+}
+RECORDING_FORMATS = ("h5",)  # the study's default: compact HDF5; "mot", "sto" add OpenSim text

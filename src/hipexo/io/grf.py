@@ -15,7 +15,8 @@ Which columns belong to which leg:
   walking directions (default z and x). A C3D stores the force on the plate; when a leg's mean
   vertical force is negative the sign is flipped so the result is the reaction on the foot;
 - hipexo log (.h5/.hdf5): the signals ``grf_vertical_n_r`` / ``_l`` and, when present, a
-  fore-aft signal (`FORE_AFT_SIGNALS`). Lateral is zero; `components` says what was measured.
+  fore-aft signal (`FORE_AFT_SIGNALS`) and a lateral one (`LATERAL_SIGNALS`, else zero);
+  `components` says what was measured.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ from hipexo.errors import InputError
 LEGS = ("r", "l")
 #: Fore-aft GRF signal names a hipexo log may carry (first found is used), + "_r"/"_l".
 FORE_AFT_SIGNALS = ("grf_fore_aft_n", "grf_foreaft_n", "grf_anterior_n")
+#: Medio-lateral GRF signal names a hipexo log may carry, + "_r"/"_l".
+LATERAL_SIGNALS = ("grf_lateral_n",)
 #: Exoskeleton cable force (load cell) signal names, + "_r"/"_l".
 EXO_FORCE_SIGNAL = "measured_force_n"
 _LOG_SUFFIXES = (".h5", ".hdf5", ".hipexo")
@@ -169,16 +172,20 @@ def _from_log(path: Path) -> GrfTrial:
         raise InputError(f"{path}: the log lacks {', '.join(missing)}")
     t = check_time(signals["t_s"], path)
     fore = next((name for name in FORE_AFT_SIGNALS if all(f"{name}_{leg}" in signals for leg in LEGS)), None)
+    side = next((name for name in LATERAL_SIGNALS if all(f"{name}_{leg}" in signals for leg in LEGS)), None)
     forces = {}
     for leg in LEGS:
         f = np.zeros((len(t), 3))
         f[:, 1] = signals[f"grf_vertical_n_{leg}"]
         if fore:
             f[:, 0] = signals[f"{fore}_{leg}"]
+        if side:
+            f[:, 2] = signals[f"{side}_{leg}"]
         _check_finite(f, leg, path)
         forces[leg] = f
+    components = "3d" if fore and side else "vertical+fore-aft" if fore else "vertical"
     return GrfTrial(
-        t_s=t, force_n=forces, source="hipexo-log", components="vertical+fore-aft" if fore else "vertical",
+        t_s=t, force_n=forces, source="hipexo-log", components=components,
         simulated=bool(attrs.get("simulated", 0)), path=path, signals=signals,
     )
 

@@ -11,6 +11,13 @@ Layout
 Signal names carry their units and leg: `t_s`, `stride_pct_r`, `desired_torque_nm_l`, ...
 `read_log` returns the common prefix of all signals, so a log whose writer was killed between
 two datasets' appends is still consistent.
+
+Compact logs (format_version 2, the virtual study's recordings): a signal may be stored as
+integer counts of a resolution, with the dataset attribute ``scale`` (units per count), like a
+data-acquisition system's ADC counts (C3D analogs carry a SCALE the same way); its value is
+``counts * scale`` (MATLAB: ``double(h5read(f, '/x')) * h5readatt(f, '/x', 'scale')``). Datasets
+may be gzip-compressed (any HDF5 reader decompresses them). `quantise` gives, in memory,
+exactly the float64 values `read_log` returns for such a signal.
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from hipexo.errors import InputError
 
 FORMAT = "hipexo-log"
 FORMAT_VERSION = 1
+COMPACT_FORMAT_VERSION = 2  # some signals stored as integer counts x `scale`
 LEGS = ("r", "l")
 
 #: Per-leg signals written every tick, with their units (documentation and MATLAB users).
@@ -72,6 +80,28 @@ def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict 
         f.attrs[key] = value
 
 
+def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
+    """Integer counts of `values` at resolution `scale`, or None when they do not fit one."""
+    x = np.asarray(values, dtype=np.float64)
+    if not np.isfinite(x).all():
+        return None
+    counts = np.rint(x / scale)
+    if counts.size and np.abs(counts).max() >= 2**31:
+        return None
+    return counts.astype(np.int32)
+
+
+def _dequantise(counts: np.ndarray, scale: float) -> np.ndarray:
+    return counts.astype(np.float64) * scale
+
+
+def quantise(values: np.ndarray, scale: float) -> np.ndarray:
+    """The float64 values a compact log stores and `read_log` returns for `values` at
+    resolution `scale` (unchanged when they hold non-finite values or exceed int32 counts)."""
+    counts = _counts(values, scale)
+    return np.asarray(values, dtype=np.float64) if counts is None else _dequantise(counts, scale)
+
+
 def write_log(
     path: Path,
     signals: dict[str, np.ndarray],
@@ -79,22 +109,44 @@ def write_log(
     simulated: bool,
     config: dict | None = None,
     attrs: dict | None = None,
+    scales: dict[str, float] | None = None,
+    compress: bool = False,
 ) -> Path:
-    """Write a complete log in one go (the twin's trials). Returns `path`."""
+    """Write a complete log in one go (the twin's trials). Returns `path`.
+
+    scales : signal name -> resolution (units per count): stored as int32 counts (a compact
+        log, see the module docstring); compress : gzip (level 1, shuffled) every dataset.
+    """
     lengths = {len(np.asarray(v)) for v in signals.values()}
     if len(lengths) > 1:
         raise ValueError(f"signals have unequal lengths {sorted(lengths)}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    scales = scales or {}
+    filters = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if compress else {}
     with h5py.File(path, "w") as f:
         _root_attrs(f, simulated, config, attrs)
+        if scales:
+            f.attrs["format_version"] = COMPACT_FORMAT_VERSION
         for name, values in signals.items():
             arr = np.asarray(values)
+            counts = _counts(arr, scales[name]) if name in scales else None
+            n = max(len(arr), 1)
             ds = f.create_dataset(
-                name, data=arr, maxshape=(None,), chunks=(min(max(len(arr), 1), 8192),)
+                name, data=arr if counts is None else counts, maxshape=(None,),
+                chunks=(min(n, 65536 if compress else 8192),), **filters
             )
             ds.attrs["description"] = signal_unit(name)
+            if counts is not None:
+                ds.attrs["scale"] = float(scales[name])
     return path
+
+
+def _values(ds: h5py.Dataset) -> np.ndarray:
+    """A dataset's values: integer counts times its ``scale`` in a compact log."""
+    if "scale" in ds.attrs:
+        return _dequantise(ds[()], float(ds.attrs["scale"]))
+    return ds[()]
 
 
 def _open_for_reading(path: Path) -> h5py.File:
@@ -122,7 +174,7 @@ def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
                 raise InputError(f"{path}: not a hipexo log (no format attribute '{FORMAT}')")
             attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
             data = {
-                k: f[k][()]
+                k: _values(f[k])
                 for k in f.keys()
                 if isinstance(f[k], h5py.Dataset) and f[k].ndim == 1 and f[k].dtype.names is None
             }

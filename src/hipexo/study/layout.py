@@ -12,9 +12,14 @@
                               absent = the prefixes ground_force_r_v / ground_force_l_v
       <participant>/Rest/breath.csv           standing rest
       <participant>/<condition>/breath.csv    breath-by-breath gas exchange of the trial
-      <participant>/<condition>/grf.mot       belt GRF, both feet, ground frame (x fwd, y up)
-      <participant>/<condition>/moments.sto   inverse dynamics: hip_flexion_r_moment, _l (Nm),
-                                              any rate (the twin writes 200 Hz, a mocap rate)
+      <participant>/<condition>/grf.h5 | grf.mot
+                                              belt GRF, both feet, ground frame (x fwd, y up):
+                                              a hipexo log (grf_vertical_n_r, grf_fore_aft_n_r,
+                                              grf_lateral_n_r, ... _l) or an OpenSim .mot
+      <participant>/<condition>/moments.h5 | moments.sto
+                                              inverse dynamics: hip_flexion_moment_nm_r/_l (log)
+                                              or hip_flexion_r_moment, _l (.sto), Nm, any rate
+                                              (the twin writes 200 Hz, a mocap rate)
       <participant>/<condition>/exo.h5        exoskeleton log (hipexo HDF5: measured_force_n_r/_l
                                               and, when present, actual_torque_nm_r/_l), or
                                               exo_force.csv / exo_force.sto (time, *_r, *_l)
@@ -24,7 +29,8 @@
 Clocks: breath files use the session clock of the schedule (a trial's breaths lie between its
 ``start_s`` and ``start_s + duration_s``). GRF, moments and exo log share the trial's own
 clock (synchronised recordings; their time need not start at 0). No-Exo trials have no exo
-file. Condition folder names are the schedule's condition ids (``T21-M06``, ``Power-Off``,
+file. Where both a binary and a text recording exist the binary one is read (the virtual
+study writes the same values into both, `hipexo.study.recordings`). Condition folder names are the schedule's condition ids (``T21-M06``, ``Power-Off``,
 ``No-Exo``).
 """
 
@@ -46,6 +52,8 @@ FORMAT = "hipexo-study"
 FORMAT_VERSION = 1
 GRF_FILE = "grf.mot"
 MOMENTS_FILE = "moments.sto"
+GRF_BINARY = "grf.h5"
+MOMENTS_BINARY = "moments.h5"
 BREATH_FILE = "breath.csv"
 TRIAL_FILE = "trial.json"
 EXO_FILES = ("exo.h5", "exo_force.csv", "exo_force.sto")
@@ -105,8 +113,9 @@ def write_grf(path: Path, t_s: np.ndarray, force_n: dict, cop_m: dict, *, simula
                 cols.append(f"{GRF_PREFIX[leg]}{kind}{axis}")
                 data.append(np.asarray(arr, dtype=float)[:, j])
     extra = {"simulated": "yes" if simulated else "no"}
+    # 17 digits: the text reads back as the very values of the binary recording
     return write_table(path, cols, np.column_stack(data), name="grf", extra_header=extra,
-                       precision=9)
+                       precision=17)
 
 
 def write_moments(path: Path, t_s: np.ndarray, hip_flexion_moment_nm: np.ndarray, *,
@@ -118,7 +127,7 @@ def write_moments(path: Path, t_s: np.ndarray, hip_flexion_moment_nm: np.ndarray
     extra = {"simulated": "yes" if simulated else "no"}
     return write_table(path, ["time", MOMENT_COLUMNS["r"], MOMENT_COLUMNS["l"]],
                        np.column_stack([t_s, m[:, 0], m[:, 1]]), name="inverse_dynamics",
-                       extra_header=extra, precision=9)
+                       extra_header=extra, precision=17)
 
 
 @dataclass(frozen=True)
@@ -163,6 +172,11 @@ class StudyData:
 
     def breath_file(self, participant: str, condition: str) -> Path:
         return self.folder(participant, condition) / BREATH_FILE
+
+    def recording(self, participant: str, condition: str, names: tuple[str, ...]) -> Path:
+        """The first of `names` present in the trial's folder (else the last, for its error)."""
+        folder = self.folder(participant, condition)
+        return next((folder / n for n in names if (folder / n).exists()), folder / names[-1])
 
     def exo_file(self, participant: str, condition: str) -> Path | None:
         for name in EXO_FILES:

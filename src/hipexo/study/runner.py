@@ -28,14 +28,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hipexo.config.defaults import BELT_SPEED_M_PER_S, COHORT_N, SIMULATED_LABEL, STUDY_WORKERS
+from hipexo.config.defaults import (
+    BELT_SPEED_M_PER_S,
+    COHORT_N,
+    RECORDING_FORMATS,
+    SIMULATED_LABEL,
+    STUDY_WORKERS,
+)
 from hipexo.errors import InputError
 from hipexo.study import layout as L
 from hipexo.study.protocol import REST, conditions_table, study_schedule, write_schedule
-from hipexo.study.trial_analysis import biomech_trial, metabolic_trial
+from hipexo.study.trial_analysis import analyse_recordings, biomech_trial, metabolic_trial
 
 #: Bump when the per-trial analysis changes: caches made by another version are redone.
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 PREDICTORS = ("desired", "delivered")
 ELIMINATIONS = ("hierarchical", "plain")
 
@@ -53,6 +59,7 @@ class StudyOptions:
     predictors: str = "desired"
     elimination: str = "hierarchical"
     progress: bool = True
+    formats: tuple[str, ...] = RECORDING_FORMATS  # recordings of a virtual study (`recordings`)
 
     def identity(self) -> dict:
         """What determines a virtual study's data (a cache made with other values is stale)."""
@@ -76,17 +83,23 @@ def _cache_path(out: Path, participant: str, condition: str) -> Path:
 
 
 def trial_task(task: dict) -> dict:
-    """One trial: simulate it (virtual) when asked, then analyse its biomechanics from files."""
+    """One trial: simulate it (virtual) when asked, then analyse its biomechanics: from the
+    recordings it just wrote (as stored, so the same values a reader gets), else its files."""
     t0 = time.perf_counter()
     info = None
+    data = L.StudyData(root=Path(task["root"]), participants=task["participants"],
+                       schedule=pd.DataFrame(), info=task["info"])
+    pid, cond, kind = task["participant_id"], task["condition"], task["kind"]
     if task.get("simulate"):
         from hipexo.study.virtual import simulate_trial
 
-        info = simulate_trial(task)
-    t1 = time.perf_counter()
-    data = L.StudyData(root=Path(task["root"]), participants=task["participants"],
-                       schedule=pd.DataFrame(), info=task["info"])
-    res = biomech_trial(data, task["participant_id"], task["condition"], task["kind"])
+        info, rec = simulate_trial(task)
+        t1 = time.perf_counter()
+        res = analyse_recordings(rec, pid, cond, kind, data.mass_kg(pid),
+                                 data.belt_speed_m_per_s, data.folder(pid, cond))
+    else:
+        t1 = time.perf_counter()
+        res = biomech_trial(data, pid, cond, kind)
     out = {
         "participant": task["participant_id"], "condition": task["condition"],
         "row": res["row"],
@@ -205,7 +218,8 @@ def prepare_virtual(out: Path, opts: StudyOptions):
 
 
 def _trial_tasks(root: Path, out: Path, schedule: pd.DataFrame, participants: pd.DataFrame,
-                 info: dict, cohort=None, seed: int = 0) -> list[dict]:
+                 info: dict, cohort=None, seed: int = 0,
+                 formats: tuple[str, ...] = RECORDING_FORMATS) -> list[dict]:
     from hipexo.study.virtual import trial_seed
 
     cond_index = {c: i for i, c in enumerate(conditions_table().condition)}
@@ -216,7 +230,7 @@ def _trial_tasks(root: Path, out: Path, schedule: pd.DataFrame, participants: pd
     for _, row in trials.iterrows():
         key = {"root": str(root), "participant": row.participant, "condition": row.condition,
                "duration_s": float(row.duration_s), "version": CACHE_VERSION,
-               **({"seed": seed} if cohort else {})}
+               **({"seed": seed, "formats": list(formats)} if cohort else {})}
         task = {
             "root": str(root), "participant_id": row.participant, "condition": row.condition,
             "kind": row.kind, "participants": light, "info": info, "cache_key": key,
@@ -225,7 +239,8 @@ def _trial_tasks(root: Path, out: Path, schedule: pd.DataFrame, participants: pd
         }
         if cohort:
             p = by_id[row.participant]
-            task.update(simulate=True, participant=asdict(p), end_timing_pct=row.end_timing_pct,
+            task.update(simulate=True, participant=asdict(p), formats=list(formats),
+                        end_timing_pct=row.end_timing_pct,
                         magnitude_nm_per_kg=row.magnitude_nm_per_kg, onset_pct=row.onset_pct,
                         peak_pct=row.peak_pct,
                         seed=trial_seed(seed, p.index, cond_index[row.condition]))
@@ -237,7 +252,7 @@ def _trial_tasks(root: Path, out: Path, schedule: pd.DataFrame, participants: pd
 def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyOptions,
                timing: Timing, cohort=None) -> dict[tuple[str, str], dict]:
     """Biomechanics results of every measured trial, from cache or by running the tasks."""
-    tasks = _trial_tasks(root, out, schedule, participants, info, cohort, opts.seed)
+    tasks = _trial_tasks(root, out, schedule, participants, info, cohort, opts.seed, opts.formats)
     done: dict[tuple[str, str], dict] = {}
     todo = []
     for t in tasks:

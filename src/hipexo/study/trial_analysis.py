@@ -1,7 +1,9 @@
 """The analysis of one trial from its files in the study layout (paper §2.4).
 
-The same functions serve the virtual study and ``--data``: both read the files, never the
-simulator's memory, so a virtual study's folder analysed again gives the same numbers.
+The same functions serve the virtual study and ``--data``: `analyse_recordings` takes a trial's
+recordings as stored (`hipexo.study.recordings`): read from its files, or handed over by the
+worker that just wrote them, which hold the very same values; so a virtual study's folder
+analysed again gives the same numbers.
 
 Metabolics (`metabolic_trial`): breath file -> Brockway power -> steady state, the mean of the
 final 2 min for 5-min trials and the standing rest, the first-order asymptote (tau 42 s) for
@@ -27,7 +29,8 @@ from hipexo.config.defaults import (
     STEADY_STATE_WINDOW_S,
 )
 from hipexo.errors import InputError
-from hipexo.study.layout import GRF_FILE, MOMENT_COLUMNS, MOMENTS_FILE, StudyData
+from hipexo.study.layout import StudyData
+from hipexo.study.recordings import TrialRecordings
 
 LEGS = ("r", "l")
 BURST_COLUMNS = {"collision": "collision_w_per_kg", "rebound": "rebound_w_per_kg",
@@ -56,45 +59,44 @@ def metabolic_trial(data: StudyData, participant: str, folder: str, method: str,
             "rer_flagged_windows": len(est.rer_flagged), "steady_state_method": method}
 
 
-def _exo_torque(path, t_target: np.ndarray) -> dict:
+def _exo_torque(rec: TrialRecordings, t_target: np.ndarray) -> dict:
     """Actual exo torque per leg (Nm) on `t_target`: the log's net ``actual_torque_nm`` (cable
     force x lever - flexion springs) when present, else load-cell force x 0.10 m."""
-    from hipexo.io.grf import load_leg_signal
-
-    try:
-        t, torque = load_leg_signal(path, "actual_torque_nm")
-    except InputError:  # a plain load-cell export: the torque the cable applies
-        t, force = load_leg_signal(path, "measured_force_n")
+    if rec.exo_torque is not None:
+        t, torque = rec.exo_torque
+    else:  # a plain load-cell export: the torque the cable applies
+        t, force = rec.exo_force
         torque = {leg: force[leg] * LEVER_ARM_M for leg in LEGS}
     return {leg: np.interp(t_target, t, torque[leg]) for leg in LEGS}
 
 
 def biomech_trial(data: StudyData, participant: str, condition: str, kind: str) -> dict:
+    """Stride-wise biomechanics of one trial from its files (`analyse_recordings`)."""
+    from hipexo.study.recordings import read_recordings
+
+    rec = read_recordings(data, participant, condition, kind)
+    return analyse_recordings(rec, participant, condition, kind, data.mass_kg(participant),
+                              data.belt_speed_m_per_s, data.folder(participant, condition))
+
+
+def analyse_recordings(rec: TrialRecordings, participant: str, condition: str, kind: str,
+                       mass: float, belt_speed_m_per_s: float, folder) -> dict:
     """Stride-wise biomechanics of one trial: {"row": scalars, "curves": 101-point curves}."""
     from hipexo.analysis.biomech import analyse_trial
     from hipexo.analysis.strides import time_normalise
     from hipexo.analysis.tracking import delivered_peak_and_end
-    from hipexo.io.grf import load_grf, load_leg_signal
-    from hipexo.io.opensim_files import read_table
 
-    folder = data.folder(participant, condition)
-    mass = data.mass_kg(participant)
-    grf = load_grf(folder / GRF_FILE, **data.grf_legs())
-    t = grf.t_s
-    table = read_table(folder / MOMENTS_FILE)
-    moments = (table.time_s, {leg: table.column(MOMENT_COLUMNS[leg]) for leg in LEGS})
-    exo_path = data.exo_file(participant, condition)
-    if exo_path is None and kind != "no_exo":
+    t = rec.t_s
+    if rec.exo_force is None and kind != "no_exo":
         raise InputError(f"{folder}: no exoskeleton force file (exo.h5, exo_force.csv or .sto)")
-    exo = load_leg_signal(exo_path, "measured_force_n") if exo_path is not None else None
     try:
-        res = analyse_trial(t, grf.force_n["r"], grf.force_n["l"], mass_kg=mass,
-                            belt_speed_m_per_s=data.belt_speed_m_per_s,
-                            hip_flexion_moment_nm=moments, exo_force_n=exo)
+        res = analyse_trial(t, rec.grf_n["r"], rec.grf_n["l"], mass_kg=mass,
+                            belt_speed_m_per_s=belt_speed_m_per_s,
+                            hip_flexion_moment_nm=rec.moments, exo_force_n=rec.exo_force)
     except InputError as exc:
         raise InputError(f"{folder}: {exc}") from None
     summary = res.summary()
-    torque = _exo_torque(exo_path, t) if exo_path is not None else None
+    torque = _exo_torque(rec, t) if rec.exo_force is not None else None
     row: dict = {"participant": participant, "condition": condition,
                  "hip_bio_moment_mean_nm_per_kg": summary["hip_bio_moment_mean_nm_per_kg"],
                  "stride_time_s": summary["stride_time_s"]}

@@ -4,8 +4,8 @@
 (`hipexo.twin.trial.run_trial`; No-Exo trials are walking only, without the exoskeleton's
 mass), adds the 3-D belt GRF and the total hip moment (`hipexo.twin.gait_kinetics`), and
 writes the trial's recordings in the study layout (`hipexo.study.layout`) for the final
-`BIOMECH_WINDOW_S` (30 s, at most half the trial): GRF .mot, moments .sto, the exoskeleton
-log. What the twin delivered (end timing and peak magnitude of the stride-averaged actual
+`BIOMECH_WINDOW_S` (30 s, at most half the trial): GRF, moments, the exoskeleton log
+(`hipexo.study.recordings`: compact HDF5 by default, OpenSim text on request). What the twin delivered (end timing and peak magnitude of the stride-averaged actual
 torque, biological hip work rates) goes to ``trial.json``, written last: a trial with a
 ``trial.json`` is finished, so an interrupted study resumes after it.
 
@@ -29,10 +29,12 @@ from hipexo.config.defaults import (
     BIOMECH_WINDOW_S,
     COHORT_HEIGHT_M,
     END_PCT,
+    RECORDING_FORMATS,
     STRIDE_TIME_S,
 )
 from hipexo.study import layout as L
 from hipexo.study.protocol import REST
+from hipexo.study.recordings import TrialRecordings, write_recordings
 from hipexo.twin.breath import SIMULATED_LABEL
 from hipexo.twin.participants import (
     Delivered,
@@ -55,14 +57,14 @@ def biomech_window_s(duration_s: float) -> float:
     return min(BIOMECH_WINDOW_S, 0.5 * duration_s)
 
 
-def simulate_trial(task: dict) -> dict:
-    """Run one trial and write its recordings; returns the trial.json content.
+def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
+    """Run one trial and write its recordings (formats: `task["formats"]`, default compact
+    HDF5); returns the trial.json content and the recordings as written.
 
     task: root (study folder), participant (VirtualParticipant fields), condition, kind,
     end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
     """
     from hipexo.control.config import ControllerConfig, ProfileParams
-    from hipexo.io.logfile import write_log
     from hipexo.twin.config import TwinConfig
     from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
     from hipexo.twin.trial import run_trial
@@ -103,16 +105,15 @@ def simulate_trial(task: dict) -> dict:
                                    kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
     cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
            for j, leg in enumerate("rl")}
-    L.write_grf(folder / L.GRF_FILE, t[win], force, cop, simulated=True)
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
-    L.write_moments(folder / L.MOMENTS_FILE, t[win][::every], -total_ext[win][::every],
-                    simulated=True)
     exo_torque = np.zeros_like(total_ext)
     if signals is not None:
-        write_log(folder / L.EXO_FILES[0], {k: v[win] for k, v in signals.items()},
-                  simulated=True, config={"participant": p.participant,
-                                          "condition": task["condition"]})
         exo_torque = np.column_stack([signals["actual_torque_nm_r"], signals["actual_torque_nm_l"]])
+    rec = write_recordings(
+        folder, t[win], force, cop, t[win][::every], -total_ext[win][::every],
+        None if signals is None else {k: v[win] for k, v in signals.items()},
+        tuple(task.get("formats", RECORDING_FORMATS)), simulated=True,
+        config={"participant": p.participant, "condition": task["condition"]})
     pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext[win], exo_torque[win])
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
@@ -130,7 +131,7 @@ def simulate_trial(task: dict) -> dict:
         },
     }
     L.write_json_atomic(folder / L.TRIAL_FILE, info)
-    return info
+    return info, rec
 
 
 def delivered_from(info: dict) -> Delivered:
