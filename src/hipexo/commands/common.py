@@ -9,7 +9,6 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 
 from hipexo.config.defaults import SIMULATED_LABEL  # noqa: F401 (commands import it from here)
@@ -31,6 +30,8 @@ def out_dir(command: str, out: Path | None) -> Path:
 
 def jsonable(obj: Any) -> Any:
     """Convert numpy scalars/arrays, paths and non-finite floats to plain JSON values."""
+    import numpy as np  # here, not at the top: `hipexo --help` stays quick
+
     if isinstance(obj, dict):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hipexo.config.files import build_model, read_config_file
-
 #: flag name -> field of ControllerConfig.profile
 PROFILE_FLAGS = {"onset": "onset_pct", "peak": "peak_pct", "end_timing": "end_pct",
                  "magnitude": "magnitude_nm_per_kg"}
@@ -21,6 +19,7 @@ TWIN_FLAGS = {"stiffness": "spring_stiffness_n_per_m"}
 
 def build_configs(file_cfg: dict, flags: dict, where: str):
     """(ControllerConfig, TwinConfig) from a config dict with flag overrides (None = unset)."""
+    from hipexo.config.files import build_model
     from hipexo.control.config import ControllerConfig
     from hipexo.twin.config import TwinConfig
 
@@ -38,6 +37,8 @@ def build_configs(file_cfg: dict, flags: dict, where: str):
 
 def configs_from(config: Path | None, **flags):
     """(file dict, ControllerConfig, TwinConfig) from an optional config file and flags."""
+    from hipexo.config.files import read_config_file
+
     file_cfg = read_config_file(config) if config is not None else {}
     where = str(config) if config is not None else "flags"
     return (file_cfg, *build_configs(file_cfg, flags, where))

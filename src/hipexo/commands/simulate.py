@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import typer
 
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
@@ -23,6 +22,7 @@ from hipexo.errors import InputError
 def plot_torque(result, path: Path, title: str = "") -> Path:
     """PNG of desired vs actual torque over the stride, mean +- SD, one panel per leg."""
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
