@@ -32,6 +32,22 @@ def test_compact_log_stores_counts_and_reads_back_the_quantised_values(tmp_path)
     assert np.array_equal(signals["t_s"], np.arange(4.0))
 
 
+def test_smooth_signals_are_stored_as_differences_and_read_back_exactly(tmp_path):
+    t = np.arange(20000) * 1e-3
+    smooth = 100.0 * np.sin(2 * np.pi * t / 1.1)  # differences of a few counts: stored as deltas
+    noise = np.random.default_rng(0).normal(0.0, 50.0, t.size)  # white: stored as counts
+    path = write_log(tmp_path / "d.h5", {"t_s": t, "a_nm_r": smooth, "b_nm_r": noise},
+                     simulated=False, scales={"a_nm_r": 1e-3, "b_nm_r": 1e-3}, compress=True)
+    with h5py.File(path) as f:
+        assert int(f["a_nm_r"].attrs.get("delta", 0)) == 1
+        assert int(f["b_nm_r"].attrs.get("delta", 0)) == 0
+        assert f["a_nm_r"][1] == np.rint(smooth[1] / 1e-3) - np.rint(smooth[0] / 1e-3)
+    signals, _ = read_log(path)
+    assert np.array_equal(signals["a_nm_r"], quantise(smooth, 1e-3))
+    assert np.array_equal(signals["b_nm_r"], quantise(noise, 1e-3))
+    assert np.abs(signals["a_nm_r"] - smooth).max() <= 0.5e-3 + 1e-12
+
+
 def test_formats_are_checked():
     assert parse_formats("mot, STO") == ("mot", "sto")
     assert parse_formats(None) == ("h5",)

@@ -178,13 +178,13 @@ LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~t
 # --- study recordings: compact HDF5 resolution per signal kind [choice, docs/study.md] -------
 # Stored as integer counts x resolution (hipexo.io.logfile compact logs), like a DAQ's ADC
 # counts; each resolution lies 100x or more below the signal's noise or its sensor's resolution
-# (GRF_NOISE_N 1 N, load-cell noise ~1 N, encoder ~1e-4 rad).
+# (GRF_NOISE_N 1 N, load-cell noise ~1 N, encoder ~1e-4 rad, velocity noise ~1e-3 m/s).
 RECORDING_RESOLUTION = {
     "force_n": 0.01,  # GRF and load-cell force, N
-    "torque_nm": 1e-4,  # exo torques and hip moments, Nm
+    "torque_nm": 1e-3,  # exo torques and hip moments, Nm (load-cell noise x lever ~0.1 Nm)
     "cop_m": 1e-5,  # centre of pressure, m
-    "angle_rad": 1e-6,  # hip angle, rad
-    "velocity_m_per_s": 1e-6,  # motor velocity command, m/s
+    "angle_rad": 1e-5,  # hip angle, rad
+    "velocity_m_per_s": 1e-5,  # motor velocity command, m/s
     "stride_pct": 1e-4,  # % of stride
 }
 RECORDING_FORMATS = ("h5",)  # the study's default: compact HDF5; "mot", "sto" add OpenSim text

@@ -15,8 +15,10 @@ two datasets' appends is still consistent.
 Compact logs (format_version 2, the virtual study's recordings): a signal may be stored as
 integer counts of a resolution, with the dataset attribute ``scale`` (units per count), like a
 data-acquisition system's ADC counts (C3D analogs carry a SCALE the same way); its value is
-``counts * scale`` (MATLAB: ``double(h5read(f, '/x')) * h5readatt(f, '/x', 'scale')``). Datasets
-may be gzip-compressed (any HDF5 reader decompresses them). `quantise` gives, in memory,
+``counts * scale`` (MATLAB: ``double(h5read(f, '/x')) * h5readatt(f, '/x', 'scale')``); with
+the attribute ``delta`` = 1 the dataset holds the counts' first differences (the first count
+itself first), which compress far better for smooth signals: ``cumsum(counts) * scale``.
+Datasets may be gzip-compressed (any HDF5 reader decompresses them). `quantise` gives, in memory,
 exactly the float64 values `read_log` returns for such a signal.
 """
 
@@ -86,9 +88,25 @@ def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
     if not np.isfinite(x).all():
         return None
     counts = np.rint(x / scale)
-    if counts.size and np.abs(counts).max() >= 2**31:
+    if counts.size and np.abs(counts).max() >= 2**30:  # so that their differences fit too
         return None
     return counts.astype(np.int32)
+
+
+def _packed_size(a: np.ndarray) -> int:
+    """Size of the first 8192 values after HDF5's shuffle and gzip level 1 (an estimate)."""
+    import zlib
+
+    head = np.ascontiguousarray(a[:8192])
+    return len(zlib.compress(head.view(np.uint8).reshape(-1, a.itemsize).T.tobytes(), 1))
+
+
+def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool]:
+    """(stored, delta): the counts, or their first differences when those pack smaller."""
+    diffs = np.diff(counts, prepend=np.int32(0)).astype(np.int32)
+    if _packed_size(diffs) < _packed_size(counts):
+        return diffs, True
+    return counts, False
 
 
 def _dequantise(counts: np.ndarray, scale: float) -> np.ndarray:
@@ -131,21 +149,27 @@ def write_log(
         for name, values in signals.items():
             arr = np.asarray(values)
             counts = _counts(arr, scales[name]) if name in scales else None
+            stored, delta = (arr, False) if counts is None else _encode(counts)
             n = max(len(arr), 1)
             ds = f.create_dataset(
-                name, data=arr if counts is None else counts, maxshape=(None,),
+                name, data=stored, maxshape=(None,),
                 chunks=(min(n, 65536 if compress else 8192),), **filters
             )
             ds.attrs["description"] = signal_unit(name)
             if counts is not None:
                 ds.attrs["scale"] = float(scales[name])
+                if delta:
+                    ds.attrs["delta"] = np.uint8(1)
     return path
 
 
 def _values(ds: h5py.Dataset) -> np.ndarray:
     """A dataset's values: integer counts times its ``scale`` in a compact log."""
     if "scale" in ds.attrs:
-        return _dequantise(ds[()], float(ds.attrs["scale"]))
+        counts = ds[()]
+        if int(ds.attrs.get("delta", 0)):
+            counts = np.cumsum(counts, dtype=np.int64)  # exact: integers
+        return _dequantise(counts, float(ds.attrs["scale"]))
     return ds[()]
 
 

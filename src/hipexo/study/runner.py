@@ -143,19 +143,13 @@ def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
     results: list[dict] = []
     with ExitStack() as stack:
         if opts.scheduler:
-            try:
-                from dask.distributed import Client
-                from dask.distributed import as_completed as completed
-            except ImportError as exc:  # pragma: no cover - dask is a dependency
-                raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
+            from hipexo.study import cluster
+
             _check_reachable(opts.scheduler)
-            try:
-                client = stack.enter_context(Client(opts.scheduler, timeout="10s"))
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise InputError(f"cannot reach the Dask scheduler at {opts.scheduler} ({exc})") from None
-            futures = completed([client.submit(trial_task, t, pure=False) for t in tasks])
+            client = stack.enter_context(cluster.connect(opts.scheduler))
+            results_iter = cluster.run_on(client, trial_task, tasks)
         elif opts.workers <= 1 or len(tasks) == 1:
-            futures = None
+            results_iter = map(trial_task, tasks)
         else:
             from concurrent.futures import ProcessPoolExecutor
             from concurrent.futures import as_completed as completed
@@ -166,13 +160,14 @@ def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
             pool = stack.enter_context(ProcessPoolExecutor(
                 max_workers=min(opts.workers, len(tasks)),
                 mp_context=multiprocessing.get_context(method)))
-            futures = completed([pool.submit(trial_task, t) for t in tasks])
+            futures = [pool.submit(trial_task, t) for t in tasks]
+            results_iter = (f.result() for f in completed(futures))
         bar = stack.enter_context(Progress(
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
             TimeElapsedColumn(), console=console, disable=not show))
         job = bar.add_task(label, total=len(tasks))
-        for item in (tasks if futures is None else futures):
-            results.append(trial_task(item) if futures is None else item.result())
+        for res in results_iter:
+            results.append(res)
             bar.advance(job)
     return results
 

@@ -1,0 +1,67 @@
+"""Running the study's trial tasks on a Dask cluster (``hipexo study --scheduler ADDRESS``).
+
+Any cluster whose workers run this venv's hipexo and share the study folder works: a
+`LocalCluster`, or ``dask scheduler`` with ``dask worker`` processes on other hosts. Each
+worker compiles (or loads from numba's cache) the twin's loop once, when it joins, through the
+`WarmTwin` plugin, so no task pays for it. A task lost with its worker (killed, out of memory,
+machine gone) is rescheduled by Dask on another worker (``distributed.scheduler.
+allowed-failures`` times); a trial is idempotent (it rewrites its files, its results land
+through a rename), so a rerun gives the same numbers.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+from hipexo.errors import InputError
+
+WARM_DURATION_S = 2.0  # a trial just long enough to run every branch of the compiled loop
+
+
+def warm_twin() -> float:
+    """Compile (or load) the twin's and the controller's numba code in this process; seconds."""
+    from hipexo.twin.trial import run_trial
+
+    t0 = time.perf_counter()
+    run_trial(duration_s=WARM_DURATION_S, seed=0)
+    return time.perf_counter() - t0
+
+
+try:  # pragma: no branch - dask is a dependency; keep `import hipexo.study.cluster` cheap
+    from distributed import WorkerPlugin as _WorkerPlugin
+except ImportError:  # pragma: no cover
+    _WorkerPlugin = object
+
+
+class WarmTwin(_WorkerPlugin):
+    """Worker plugin: warm the twin once per worker; the worker keeps the seconds it took."""
+
+    name = "hipexo-warm-twin"
+
+    def setup(self, worker) -> None:
+        worker.hipexo_warm_s = warm_twin()
+
+
+def connect(address: str, timeout_s: float = 10.0):
+    """A `dask.distributed.Client` of the scheduler at `address`, the twin warmed on its workers."""
+    try:
+        from dask.distributed import Client
+    except ImportError as exc:  # pragma: no cover - dask is a dependency
+        raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
+    try:
+        client = Client(address, timeout=f"{timeout_s:g}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address} ({exc})") from None
+    client.register_plugin(WarmTwin())  # also runs on workers that join later
+    return client
+
+
+def run_on(client, fn, tasks: list[dict]) -> Iterator[dict]:
+    """`fn(task)` for every task on the cluster, results as they complete."""
+    from dask.distributed import as_completed
+
+    futures = [client.submit(fn, t, pure=False) for t in tasks]
+    for future in as_completed(futures):
+        yield future.result()
+        future.release()  # the result is on disk (cache file): drop it from the cluster
