@@ -74,7 +74,8 @@ F_EXO = 4  # exoskeleton-end tension after the last update, N
 Y_CREEP = 5  # creep stretch of the interface, m
 N_ACT_STATE = 6
 
-MAX_DELAY_TICKS = 128
+MAX_DELAY_TICKS = 128  # a power of two: the ring index wraps with a mask
+DELAY_MASK = MAX_DELAY_TICKS - 1
 
 
 def actuator_params(cfg: TwinConfig) -> np.ndarray:
@@ -115,40 +116,52 @@ def exo_stretch(force_n: float, act_params) -> float:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _solve_force(total_m: float, k_l: float, act_params) -> float:
+def _solve_force(total_m: float, k_l: float, k_t: float, a: float) -> float:
     """F >= 0 with F / k_l + interface stretch(F) = total_m, N.
 
     k_l is the lumped stiffness of the linear elements in series (the spring, and the cable as
-    the friction state sees it). With u the interface stretch, k_l (total - u) = k_t u +
-    a u^2 / 2, a quadratic in u, solved in the form that stays exact as a -> 0.
+    the friction state sees it), k_t and a the interface's stiffness and stiffening. With u the
+    interface stretch, k_l (total - u) = k_t u + a u^2 / 2, a quadratic in u, solved in the
+    form that stays exact as a -> 0.
     """
     if total_m <= 0.0:
         return 0.0
-    b = act_params[A_K_TISSUE] + k_l
-    u = 2.0 * k_l * total_m / (b + math.sqrt(b * b + 2.0 * act_params[A_STIFFEN] * k_l * total_m))
+    b = k_t + k_l
+    u = 2.0 * k_l * total_m / (b + math.sqrt(b * b + 2.0 * a * k_l * total_m))
     return k_l * (total_m - u)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def settle(x_m: float, x_c: float, path_m: float, k_c: float, cap: float, kl_stuck: float,
+           kl_in: float, kl_out: float, k_t: float, a: float) -> tuple[float, float]:
+    """(F_e, x_c) after the sheath friction settles: the scalar core of `cable_update`.
+
+    path_m = r theta - L0 - creep stretch. Sticks when the motor-side tension lies inside the
+    capstan band of the exoskeleton-end tension, else slides until it lies on the band's edge.
+    Scalars in and out, so that the trial loop keeps the state in registers.
+    """
+    f_e = _solve_force(x_c + path_m, kl_stuck, k_t, a)
+    f_m = k_c * max(0.0, x_m - x_c)
+    if f_m > cap * f_e * (1.0 + 1e-12) + 1e-12:  # pulled towards the motor: slides in
+        f_e = _solve_force(x_m + path_m, kl_in, k_t, a)
+        x_c = x_m - cap * f_e / k_c
+    elif f_m < f_e / cap * (1.0 - 1e-12) - 1e-12:  # the wearer pulls it out
+        f_e = _solve_force(x_m + path_m, kl_out, k_t, a)
+        x_c = x_m - f_e / (cap * k_c)
+    return f_e, x_c
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def cable_update(i: int, theta_rad: float, act_params, act_state) -> float:
     """Settle the sheath friction of leg `i` at hip angle `theta_rad`; return F_e, N.
 
-    Sticks when the motor-side tension lies inside the capstan band of the exoskeleton-end
-    tension, else slides until it lies on the band's edge. Idempotent for unchanged inputs.
+    Idempotent for unchanged inputs (see `settle`).
     """
-    x_m = act_state[i, X_M]
-    x_c = act_state[i, X_C]
     path = act_params[A_LEVER] * theta_rad - act_params[A_L0] - act_state[i, Y_CREEP]
-    k_c = act_params[A_K_CABLE]
-    cap = act_params[A_CAPSTAN]
-    f_e = _solve_force(x_c + path, act_params[A_KL_STUCK], act_params)
-    f_m = k_c * max(0.0, x_m - x_c)
-    if f_m > cap * f_e * (1.0 + 1e-12) + 1e-12:  # pulled towards the motor: slides in
-        f_e = _solve_force(x_m + path, act_params[A_KL_IN], act_params)
-        act_state[i, X_C] = x_m - cap * f_e / k_c
-    elif f_m < f_e / cap * (1.0 - 1e-12) - 1e-12:  # the wearer pulls it out
-        f_e = _solve_force(x_m + path, act_params[A_KL_OUT], act_params)
-        act_state[i, X_C] = x_m - f_e / (cap * k_c)
+    f_e, x_c = settle(act_state[i, X_M], act_state[i, X_C], path, act_params[A_K_CABLE],
+                      act_params[A_CAPSTAN], act_params[A_KL_STUCK], act_params[A_KL_IN],
+                      act_params[A_KL_OUT], act_params[A_K_TISSUE], act_params[A_STIFFEN])
+    act_state[i, X_C] = x_c
     act_state[i, F_EXO] = f_e
     return f_e
 
@@ -177,6 +190,21 @@ def new_actuator(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def motor_velocity(v: float, v_ref: float, lag: float, v_max: float, dv_max: float) -> float:
+    """The servo's velocity after one tick towards the (delayed) command `v_ref`, m/s."""
+    v_ref = min(max(v_ref, -v_max), v_max)
+    dv = lag * (v_ref - v)
+    dv = min(max(dv, -dv_max), dv_max)
+    return min(max(v + dv, -v_max), v_max)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def creep(y: float, force_n: float, alpha: float, k_creep: float) -> float:
+    """Interface creep stretch after one tick (Kelvin-Voigt k y + c dy/dt = F, explicit), m."""
+    return y + alpha * (force_n / k_creep - y)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def actuator_step(v_cmd, act_params, act_state, delay_line) -> None:
     """Advance both motors by one tick under velocity commands `v_cmd` (2,), m/s."""
     delay = int(act_params[A_DELAY])
@@ -186,20 +214,14 @@ def actuator_step(v_cmd, act_params, act_state, delay_line) -> None:
         if not math.isfinite(cmd):  # a broken command stops the motor
             cmd = 0.0
         delay_line[i, pos] = cmd
-        v_ref = delay_line[i, (pos - delay) % MAX_DELAY_TICKS]
-        act_state[i, D_POS] = (pos + 1) % MAX_DELAY_TICKS
-        v_max = act_params[A_V_MAX]
-        v_ref = min(max(v_ref, -v_max), v_max)
+        v_ref = delay_line[i, (pos - delay) & DELAY_MASK]
+        act_state[i, D_POS] = (pos + 1) & DELAY_MASK
         v = act_state[i, V_M]
-        dv = act_params[A_LAG] * (v_ref - v)
-        dv_max = act_params[A_DV_MAX]
-        dv = min(max(dv, -dv_max), dv_max)
-        v_new = min(max(v + dv, -v_max), v_max)
+        v_new = motor_velocity(v, v_ref, act_params[A_LAG], act_params[A_V_MAX],
+                               act_params[A_DV_MAX])
         # trapezoidal position update: exact for a velocity that ramps over the tick
         act_state[i, X_M] += 0.5 * (v + v_new) * act_params[A_DT]
         act_state[i, V_M] = v_new
-        # interface creep (Kelvin-Voigt: k y + c dy/dt = F), explicit over the tick
-        k_cr = act_params[A_CREEP_K]
-        if k_cr < 1e12:
-            y = act_state[i, Y_CREEP]
-            act_state[i, Y_CREEP] = y + act_params[A_CREEP_ALPHA] * (act_state[i, F_EXO] / k_cr - y)
+        if act_params[A_CREEP_K] < 1e12:
+            act_state[i, Y_CREEP] = creep(act_state[i, Y_CREEP], act_state[i, F_EXO],
+                                          act_params[A_CREEP_ALPHA], act_params[A_CREEP_K])

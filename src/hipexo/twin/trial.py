@@ -16,6 +16,7 @@ Example
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,16 +66,39 @@ MEAN_KEYS = (
 @njit(cache=True, error_model="numpy")
 def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, shared, out,
              act_params, act_state, delay_line, rec):
-    """The compiled trial loop; fills `rec` (N_OUT + N_DIAG, 2, n): outputs, then diagnostics."""
+    """The compiled trial loop; fills `rec` (N_OUT + N_DIAG, 2, n): outputs, then diagnostics.
+
+    Per tick the same steps as `A.cable_update`, `controller_tick`, `A.actuator_step`, with the
+    actuator's state in local scalars (registers) instead of `act_state`, which gets the final
+    state at the end: the same numbers to the last bit (tests/twin/test_trial_loop.py), fewer
+    memory round trips.
+    """
+    p = act_params
+    lever, l0, k_c, cap = p[A.A_LEVER], p[A.A_L0], p[A.A_K_CABLE], p[A.A_CAPSTAN]
+    kl_s, kl_i, kl_o = p[A.A_KL_STUCK], p[A.A_KL_IN], p[A.A_KL_OUT]
+    k_t, a = p[A.A_K_TISSUE], p[A.A_STIFFEN]
+    delay, lag, v_max, dv_max, dt = int(p[A.A_DELAY]), p[A.A_LAG], p[A.A_V_MAX], p[A.A_DV_MAX], p[A.A_DT]
+    k_cr, alpha = p[A.A_CREEP_K], p[A.A_CREEP_ALPHA]
+    creeps = k_cr < 1e12
+    x_m0, x_m1 = act_state[0, A.X_M], act_state[1, A.X_M]
+    v0, v1 = act_state[0, A.V_M], act_state[1, A.V_M]
+    x_c0, x_c1 = act_state[0, A.X_C], act_state[1, A.X_C]
+    f0, f1 = act_state[0, A.F_EXO], act_state[1, A.F_EXO]
+    y0, y1 = act_state[0, A.Y_CREEP], act_state[1, A.Y_CREEP]
+    pos = int(act_state[0, A.D_POS])
+    m0 = 0.0
+    m1 = 0.0
     meas = np.zeros(2)
-    v_cmd = np.zeros(2)
     for k in range(t.shape[0]):
-        fresh = k == 0 or sample_id[k] != sample_id[k - 1]
-        for i in range(2):
-            f = A.cable_update(i, theta[k, i], act_params, act_state)
-            rec[S.N_OUT + D_TRUE_FORCE, i, k] = f
-            if fresh:  # a stale sensor keeps reporting its last value
-                meas[i] = f + lc_add[k, i]
+        f0, x_c0 = A.settle(x_m0, x_c0, lever * theta[k, 0] - l0 - y0, k_c, cap, kl_s, kl_i,
+                            kl_o, k_t, a)
+        f1, x_c1 = A.settle(x_m1, x_c1, lever * theta[k, 1] - l0 - y1, k_c, cap, kl_s, kl_i,
+                            kl_o, k_t, a)
+        if k == 0 or sample_id[k] != sample_id[k - 1]:  # a stale sensor keeps its last value
+            m0 = f0 + lc_add[k, 0]
+            m1 = f1 + lc_add[k, 1]
+        meas[0] = m0
+        meas[1] = m1
         controller_tick(t[k], grf[k], meas, theta[k], sample_id[k], remote[k], heartbeat[k],
                         params, legs, shared, out)
         for i in range(2):
@@ -83,10 +107,34 @@ def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, 
             rec[S.N_OUT + D_LEVEL, i, k] = legs[i, S.L_LEVEL]
             rec[S.N_OUT + D_HS_T, i, k] = legs[i, S.L_HS_T]
             rec[S.N_OUT + D_T_EST, i, k] = legs[i, S.L_T_EST]
-            rec[S.N_OUT + D_MOTOR_V, i, k] = act_state[i, A.V_M]
-            rec[S.N_OUT + D_MEASURED, i, k] = meas[i]
-            v_cmd[i] = out[i, S.O_VELOCITY]
-        A.actuator_step(v_cmd, act_params, act_state, delay_line)
+        rec[S.N_OUT + D_TRUE_FORCE, 0, k] = f0
+        rec[S.N_OUT + D_TRUE_FORCE, 1, k] = f1
+        rec[S.N_OUT + D_MOTOR_V, 0, k] = v0
+        rec[S.N_OUT + D_MOTOR_V, 1, k] = v1
+        rec[S.N_OUT + D_MEASURED, 0, k] = m0
+        rec[S.N_OUT + D_MEASURED, 1, k] = m1
+        # motors (`A.actuator_step`): delay line, servo, trapezoidal position, creep
+        for i in range(2):
+            cmd = out[i, S.O_VELOCITY]
+            delay_line[i, pos] = cmd if math.isfinite(cmd) else 0.0  # broken command: stop
+        ref = (pos - delay) & A.DELAY_MASK
+        pos = (pos + 1) & A.DELAY_MASK
+        v_new = A.motor_velocity(v0, delay_line[0, ref], lag, v_max, dv_max)
+        x_m0 += 0.5 * (v0 + v_new) * dt
+        v0 = v_new
+        v_new = A.motor_velocity(v1, delay_line[1, ref], lag, v_max, dv_max)
+        x_m1 += 0.5 * (v1 + v_new) * dt
+        v1 = v_new
+        if creeps:
+            y0 = A.creep(y0, f0, alpha, k_cr)
+            y1 = A.creep(y1, f1, alpha, k_cr)
+    for i, (x_m, v, x_c, f, y) in enumerate(((x_m0, v0, x_c0, f0, y0), (x_m1, v1, x_c1, f1, y1))):
+        act_state[i, A.X_M] = x_m
+        act_state[i, A.V_M] = v
+        act_state[i, A.X_C] = x_c
+        act_state[i, A.F_EXO] = f
+        act_state[i, A.Y_CREEP] = y
+        act_state[i, A.D_POS] = pos
 
 
 @dataclass
@@ -105,7 +153,7 @@ class TrialResult:
 
     def write_log(self, path: Path) -> Path:
         """Write the HDF5 log (every 1 kHz signal, both legs), labelled simulated."""
-        # The log format belongs to the runtime layer; imported here only, on demand.
+        # the log format (hipexo.io.logfile), imported on demand
         from hipexo.io.logfile import write_log
         # JSON attributes: read_log treats every 1-D dataset as a signal of the log's length
         hs = {leg: np.asarray(v).tolist() for leg, v in self.heel_strikes_s.items()}
