@@ -98,9 +98,10 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
         grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
     t_sim = time.perf_counter() - t0
     kin = belt_kinetics(t, grf)
-    total_ext = total_hip_moment_nm(t, hs, p.body_mass_kg)
     i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
     win = slice(i0, None)
+    # pointwise in time: computed over the recorded window only
+    total_ext = total_hip_moment_nm(t[win], hs, p.body_mass_kg)
     force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
                                    kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
     cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
@@ -108,13 +109,14 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
     exo_torque = np.zeros_like(total_ext)
     if signals is not None:
-        exo_torque = np.column_stack([signals["actual_torque_nm_r"], signals["actual_torque_nm_l"]])
+        exo_torque = np.column_stack([signals["actual_torque_nm_r"][win],
+                                      signals["actual_torque_nm_l"][win]])
     rec = write_recordings(
-        folder, t[win], force, cop, t[win][::every], -total_ext[win][::every],
+        folder, t[win], force, cop, t[win][::every], -total_ext[::every],
         None if signals is None else {k: v[win] for k, v in signals.items()},
         tuple(task.get("formats", RECORDING_FORMATS)), simulated=True,
         config={"participant": p.participant, "condition": task["condition"]})
-    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext[win], exo_torque[win])
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext, exo_torque)
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
         "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
