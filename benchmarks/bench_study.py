@@ -1,34 +1,50 @@
-"""The whole virtual study (10 participants, the paper's full protocol, analysis, statistics,
-figures, report) on this machine's cores. Goal: under a minute on 2 cores (under two for the
-issue's acceptance). Reference: the simulated walking time of the study, so the ratio is the
-wall time per simulated second (1 / speed-up over real time).
+"""The whole default virtual study (10 participants, the paper's full protocol, analysis,
+statistics, figures, report) as `hipexo study` in a subprocess on this machine's cores.
+
+Goals (issue 14): under 15 s wall on 2 cores (floor 20 s) and at most 100 MB on disk. The
+reference is the simulated walking time of the study, so the ratio is the wall time per
+simulated second (1 / speed-up over real time); user+sys CPU of all its processes is reported
+beside it, since wall time depends on the other load of a shared machine.
 """
 
 from __future__ import annotations
 
+import json
 import tempfile
-import time
 from pathlib import Path
 
 import pandas as pd
 
 from benchmarks.harness import Result
+from benchmarks.procs import BIN, folder_mb, run_command
+
+
+def run_default(out: Path):
+    return run_command([str(BIN / "hipexo"), "study", "--out", str(out), "--json"], sample_s=0.5)
 
 
 def run() -> list[Result]:
     from hipexo.study.protocol import study_schedule
-    from hipexo.study.runner import StudyOptions, run_study
+    from hipexo.study.runner import StudyOptions
 
     opts = StudyOptions(progress=False)
     schedule = study_schedule(opts.n_participants, opts.seed)
     walking = schedule[(schedule["kind"] != "rest") & schedule["measured"].astype(bool)]
     simulated_s = float(pd.to_numeric(walking["duration_s"]).sum())
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        run_study(Path(tmp) / "study", opts)
-        wall_s = time.perf_counter() - t0
+        out = Path(tmp) / "study"
+        r = run_default(out)
+        assert r.returncode == 0
+        size_mb = folder_mb(out)
+        stages = json.loads(r.stdout)["timing"]["stages_s"]
+    slow = ", ".join(f"{k} {v:.1f}" for k, v in stages.items() if k != "total" and v > 0.5)
     return [
-        Result("whole virtual study, 10 participants", wall_s, "s", reference=simulated_s,
-               reference_name="simulated protocol time (s)", goal="goal < 60 s",
-               passed=wall_s < 60.0),
+        Result("whole virtual study, 10 participants, wall", r.wall_s, "s", simulated_s,
+               "simulated protocol time (s)", "< 15 s (floor 20 s)", r.wall_s < 20.0),
+        Result("whole virtual study, user+sys CPU", r.cpu_s, "s", r.wall_s, "wall",
+               f"stages s: {slow}", None),
+        Result("whole virtual study, on disk", size_mb, "MB", None, "", "<= 100 MB",
+               size_mb <= 100.0),
+        Result("whole virtual study, peak memory (all processes)", r.peak_rss_mb, "MB", None, "",
+               "", None),
     ]

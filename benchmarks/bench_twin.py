@@ -29,11 +29,11 @@ def run() -> list[Result]:
     speed = DURATION_S / total_s
     return [
         Result("twin: 60 s bilateral trial, end to end", speed, "x real", DURATION_S / ref_s,
-               "walking generation", ">= 2000x", speed >= 2000),
+               "walking generation", ">= 10000x (floor 6000x)", speed >= 6000),
         Result("twin: 60 s trial, compiled loop only", DURATION_S / loop_s, "x real",
                DURATION_S / ref_s, "walking generation", "", None),
         Result("twin: 60 s trial, end to end wall time", total_s * 1e3, "ms", ref_s * 1e3,
-               "walking generation", "< 30 ms", total_s < 0.030),
+               "walking generation", "< 10 ms (floor)", total_s < 0.010),
     ]
 
 
