@@ -38,7 +38,7 @@ PROFILE_SIGNALS = ("profile_onset_pct", "profile_peak_pct", "profile_end_pct",
 #: the order of its `out` array, so one slice copies them), the sensor values, then the rest
 #: of what the controller read (its clock `device_t_s`, load-cell sample id, remote stop,
 #: heartbeat time), so that a log replays the control law exactly. Every standard signal of
-#: `hipexo.runtime.logfile` is among them.
+#: `hipexo.io.logfile` is among them.
 LOG_SIGNALS = (
     [f"{name}_{leg}" for leg in "rl" for name in S.OUT_SIGNALS]
     + [f"{base}_{leg}" for base in ("measured_force_n", "grf_vertical_n", "hip_angle_rad")

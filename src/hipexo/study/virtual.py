@@ -4,8 +4,8 @@
 (`hipexo.twin.trial.run_trial`; No-Exo trials are walking only, without the exoskeleton's
 mass), adds the 3-D belt GRF and the total hip moment (`hipexo.twin.gait_kinetics`), and
 writes the trial's recordings in the study layout (`hipexo.study.layout`) for the final
-`BIOMECH_WINDOW_S` (30 s, at most half the trial): GRF .mot, moments .sto, the exoskeleton
-log. What the twin delivered (end timing and peak magnitude of the stride-averaged actual
+`BIOMECH_WINDOW_S` (30 s, at most half the trial): GRF, moments, the exoskeleton log
+(`hipexo.study.recordings`: compact HDF5 by default, OpenSim text on request). What the twin delivered (end timing and peak magnitude of the stride-averaged actual
 torque, biological hip work rates) goes to ``trial.json``, written last: a trial with a
 ``trial.json`` is finished, so an interrupted study resumes after it.
 
@@ -29,10 +29,12 @@ from hipexo.config.defaults import (
     BIOMECH_WINDOW_S,
     COHORT_HEIGHT_M,
     END_PCT,
+    RECORDING_FORMATS,
     STRIDE_TIME_S,
 )
 from hipexo.study import layout as L
 from hipexo.study.protocol import REST
+from hipexo.study.recordings import TrialRecordings, write_recordings
 from hipexo.twin.breath import SIMULATED_LABEL
 from hipexo.twin.participants import (
     Delivered,
@@ -55,14 +57,14 @@ def biomech_window_s(duration_s: float) -> float:
     return min(BIOMECH_WINDOW_S, 0.5 * duration_s)
 
 
-def simulate_trial(task: dict) -> dict:
-    """Run one trial and write its recordings; returns the trial.json content.
+def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
+    """Run one trial and write its recordings (formats: `task["formats"]`, default compact
+    HDF5); returns the trial.json content and the recordings as written.
 
     task: root (study folder), participant (VirtualParticipant fields), condition, kind,
     end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
     """
     from hipexo.control.config import ControllerConfig, ProfileParams
-    from hipexo.runtime.logfile import write_log
     from hipexo.twin.config import TwinConfig
     from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
     from hipexo.twin.trial import run_trial
@@ -96,24 +98,25 @@ def simulate_trial(task: dict) -> dict:
         grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
     t_sim = time.perf_counter() - t0
     kin = belt_kinetics(t, grf)
-    total_ext = total_hip_moment_nm(t, hs, p.body_mass_kg)
     i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
     win = slice(i0, None)
+    # pointwise in time: computed over the recorded window only
+    total_ext = total_hip_moment_nm(t[win], hs, p.body_mass_kg)
     force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
                                    kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
     cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
            for j, leg in enumerate("rl")}
-    L.write_grf(folder / L.GRF_FILE, t[win], force, cop, simulated=True)
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
-    L.write_moments(folder / L.MOMENTS_FILE, t[win][::every], -total_ext[win][::every],
-                    simulated=True)
     exo_torque = np.zeros_like(total_ext)
     if signals is not None:
-        write_log(folder / L.EXO_FILES[0], {k: v[win] for k, v in signals.items()},
-                  simulated=True, config={"participant": p.participant,
-                                          "condition": task["condition"]})
-        exo_torque = np.column_stack([signals["actual_torque_nm_r"], signals["actual_torque_nm_l"]])
-    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext[win], exo_torque[win])
+        exo_torque = np.column_stack([signals["actual_torque_nm_r"][win],
+                                      signals["actual_torque_nm_l"][win]])
+    rec = write_recordings(
+        folder, t[win], force, cop, t[win][::every], -total_ext[::every],
+        None if signals is None else {k: v[win] for k, v in signals.items()},
+        tuple(task.get("formats", RECORDING_FORMATS)), simulated=True,
+        config={"participant": p.participant, "condition": task["condition"]})
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext, exo_torque)
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
         "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
@@ -130,7 +133,7 @@ def simulate_trial(task: dict) -> dict:
         },
     }
     L.write_json_atomic(folder / L.TRIAL_FILE, info)
-    return info
+    return info, rec
 
 
 def delivered_from(info: dict) -> Delivered:
