@@ -14,8 +14,18 @@ import typer
 
 from hipexo.config.defaults import SIMULATED_LABEL  # noqa: F401 (commands import it from here)
 
+def _check_out(value: Path | None) -> Path | None:
+    """Refuse an unusable --out while the flags are parsed, before any work is done."""
+    if value is not None:
+        from hipexo.io.paths import check_output_dir
+
+        check_output_dir(value)
+    return value
+
+
 OUT_OPTION = typer.Option(
-    None, "--out", help="Folder for the artefacts [default: runs/<command>-<timestamp>/]."
+    None, "--out", help="Folder for the artefacts [default: runs/<command>-<timestamp>/].",
+    callback=_check_out,
 )
 JSON_OPTION = typer.Option(False, "--json", help="Print one JSON object on stdout instead.")
 
@@ -25,8 +35,9 @@ def out_dir(command: str, out: Path | None) -> Path:
     if out is None:
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
         out = Path("runs") / f"{command}-{stamp}"
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+    from hipexo.io.paths import output_dir
+
+    return output_dir(out)
 
 
 def jsonable(obj: Any) -> Any:

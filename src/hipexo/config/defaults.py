@@ -174,3 +174,11 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- bad input: path bounds and plausibility ranges [issue 15; sources per line] ------------
+# Largest file a reader opens: a 1 kHz run log of 24 h (~30 signals x 8 B x 86.4e6 rows ~ 21 GB)
+# is larger, but no reader here keeps more than a few hours; 8 GB keeps /dev/zero-like inputs
+# and mistakes out while every real recording fits [choice].
+MAX_INPUT_FILE_BYTES = 8_000_000_000
+MAX_TEXT_FILE_BYTES = 2_000_000_000  # text tables are read into memory whole [choice]
+MAX_CONFIG_FILE_BYTES = 10_000_000  # a config or study.json is a few kB [choice]

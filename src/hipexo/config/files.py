@@ -19,7 +19,9 @@ from typing import TypeVar
 
 from pydantic import BaseModel, ValidationError
 
+from hipexo.config.defaults import MAX_CONFIG_FILE_BYTES
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -30,9 +32,9 @@ KNOWN_KEYS = ("controller", "twin", "duration_s", "seed")
 
 def read_config_file(path: Path, known: tuple[str, ...] = KNOWN_KEYS) -> dict:
     """The tables of a .toml or .json config file. Raises `InputError` naming the problem."""
-    path = Path(path)
-    if not path.is_file():
+    if not Path(path).exists():
         raise InputError(f"{path}: no such config file")
+    path = input_file(path, "config file", MAX_CONFIG_FILE_BYTES)
     kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
         text = path.read_bytes().decode("utf-8")

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 
 @dataclass
@@ -80,9 +81,7 @@ def read_c3d(path: Path | str) -> C3DData:
     """Read a C3D file. Raises `InputError` (one line) when ezc3d cannot read it."""
     import ezc3d
 
-    path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such file")
+    path = input_file(path, "C3D file")
     try:
         c3d = ezc3d.c3d(str(path), extract_forceplat_data=True)
     except Exception as exc:  # noqa: BLE001 - ezc3d raises bare RuntimeError/ValueError/IOError

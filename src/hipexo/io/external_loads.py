@@ -14,7 +14,9 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+from hipexo.config.defaults import MAX_CONFIG_FILE_BYTES
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 #: Foot bodies of the OpenSim gait models (gait2392, Rajagopal 2016) per leg.
 LEG_BODIES = {"r": "calcn_r", "l": "calcn_l"}
@@ -73,7 +75,7 @@ def _text(elem: ET.Element, tag: str, default: str = "") -> str:
 
 def read_external_loads(path: Path | str) -> ExternalLoadsSpec:
     """Parse an ExternalLoads XML file. Raises `InputError` (one line) when it is malformed."""
-    path = Path(path)
+    path = input_file(path, "ExternalLoads file", MAX_CONFIG_FILE_BYTES)
     try:
         root = ET.parse(path).getroot()
     except FileNotFoundError:

@@ -27,7 +27,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hipexo.config.defaults import MAX_TEXT_FILE_BYTES
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 COLUMNS = ("time_s", "vo2_ml_per_s", "vco2_ml_per_s")
 
@@ -350,8 +352,7 @@ def read_gas_file(path: str | Path) -> pd.DataFrame:
     """
     p = Path(path)
     src = str(path)
-    if not p.is_file():
-        raise InputError(f"{src}: no such file")
+    input_file(p, "breath-by-breath file", MAX_TEXT_FILE_BYTES)
     suffix = p.suffix.lower()
     if suffix == ".xls":
         raise InputError(f"{src}: legacy .xls workbooks are not read; export as .xlsx or .csv")

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 LEGS = ("r", "l")
 #: Fore-aft GRF signal names a hipexo log may carry (first found is used), + "_r"/"_l".
@@ -196,9 +197,7 @@ def load_grf(
 
     up_axis, forward_axis : the C3D lab's vertical and walking directions (e.g. "z", "-y").
     """
-    path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such file")
+    path = input_file(path, "GRF file")
     suffix = path.suffix.lower()
     if suffix in _TABLE_SUFFIXES:
         return _from_table(path, external_loads, right, left)
@@ -215,9 +214,7 @@ def load_leg_signal(path: Path | str, base: str) -> tuple[np.ndarray, dict[str, 
     Reads a hipexo log, an OpenSim .mot/.sto or a CSV with a ``time_s`` (or ``time``) column.
     Used for the exoskeleton's load-cell force (``measured_force_n``).
     """
-    path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such file")
+    path = input_file(path, "leg-signal file")
     suffix = path.suffix.lower()
     if suffix in _LOG_SUFFIXES:
         from hipexo.runtime.logfile import read_log

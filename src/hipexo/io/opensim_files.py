@@ -26,7 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hipexo.config.defaults import MAX_TEXT_FILE_BYTES
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 #: Header keys (lower case) that give the number of rows / columns.
 _ROW_KEYS = ("nrows", "datarows")
@@ -95,7 +97,7 @@ def read_table(path: Path | str) -> Table:
     """Read an OpenSim .mot/.sto file. Raises `InputError` (one line) when it is malformed."""
     import pandas as pd
 
-    path = Path(path)
+    path = input_file(path, "OpenSim table", MAX_TEXT_FILE_BYTES)
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:

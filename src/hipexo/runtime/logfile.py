@@ -25,6 +25,7 @@ import numpy as np
 from hipexo import __version__
 from hipexo.config.defaults import SIMULATED_LABEL
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 FORMAT = "hipexo-log"
 FORMAT_VERSION = 1
@@ -113,9 +114,7 @@ def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
 
     Raises `InputError` with one line when the file is not a readable hipexo log.
     """
-    path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such file")
+    path = input_file(path, "hipexo log")
     try:
         with _open_for_reading(path) as f:
             if f.attrs.get("format") != FORMAT:

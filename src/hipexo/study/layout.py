@@ -38,8 +38,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hipexo.config.defaults import BELT_SPEED_M_PER_S
+from hipexo.config.defaults import BELT_SPEED_M_PER_S, MAX_CONFIG_FILE_BYTES, MAX_TEXT_FILE_BYTES
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 from hipexo.study.protocol import REST, read_schedule
 
 FORMAT = "hipexo-study"
@@ -86,11 +87,10 @@ def plain(o):
 
 
 def read_json(path: Path) -> dict:
+    path = input_file(path, "JSON file", MAX_CONFIG_FILE_BYTES)
     try:
-        return json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return json.loads(path.read_bytes().decode("utf-8"))
+    except (ValueError, RecursionError) as exc:  # bad JSON or UTF-8, a 5000-digit integer, nesting
         raise InputError(f"{path}: not valid JSON ({exc})") from None
 
 
@@ -196,6 +196,7 @@ def open_study(root: Path) -> StudyData:
     ppath = root / "participants.csv"
     if not ppath.exists():
         raise InputError(f"{ppath}: no such file (participant, body_mass_kg per row)")
+    input_file(ppath, "participants table", MAX_TEXT_FILE_BYTES)
     try:
         parts = pd.read_csv(ppath, dtype={"participant": str})
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:

@@ -34,6 +34,7 @@ from hipexo.config.defaults import (
     BLOCK_REST_S,
     END_TIMING_LEVELS_PCT,
     LONG_TRIAL_S,
+    MAX_TEXT_FILE_BYTES,
     MAGNITUDE_LEVELS_NM_PER_KG,
     N_BLOCKS,
     ONSET_PCT,
@@ -44,6 +45,7 @@ from hipexo.config.defaults import (
     WARMUP_S,
 )
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 POWER_OFF = "Power-Off"
 NO_EXO = "No-Exo"
@@ -228,8 +230,7 @@ def write_schedule(schedule: pd.DataFrame, path: Path) -> Path:
 def read_schedule(path: Path) -> pd.DataFrame:
     """Read a schedule CSV; InputError naming the file when columns are missing."""
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such schedule file")
+    input_file(path, "schedule file", MAX_TEXT_FILE_BYTES)
     try:
         df = pd.read_csv(path, dtype={"participant": str, "condition": str})
     except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
