@@ -41,13 +41,42 @@ def read_config_file(path: Path, known: tuple[str, ...] = KNOWN_KEYS) -> dict:
         data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:  # JSON/TOML decode errors are ValueErrors
         raise InputError(f"{path}: not valid {kind} ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid {kind} (nested too deeply)") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: the config must be a table/object")
     unknown = set(data) - set(known)
     if unknown:
         raise InputError(f"{path}: unknown key(s) {', '.join(sorted(unknown))} "
                          f"(expected {', '.join(known)})")
+    check_config_types(data, str(path))
     return data
+
+
+#: Keys of a config file that hold a table, and where a table holds a sub-table.
+TABLE_KEYS = ("controller", "twin")
+SUB_TABLES = {"controller": ("profile",)}
+
+
+def check_config_types(data: dict, where: str) -> None:
+    """Tables where tables belong, a finite number for duration_s, an integer >= 0 for seed."""
+    import math
+
+    for key in TABLE_KEYS:
+        if key in data and not isinstance(data[key], dict):
+            raise InputError(f"{where}: '{key}' must be a table, got {type(data[key]).__name__}")
+        for sub in SUB_TABLES.get(key, ()):
+            value = data.get(key, {}).get(sub)
+            if value is not None and not isinstance(value, dict):
+                raise InputError(f"{where}: '{key}.{sub}' must be a table, got {type(value).__name__}")
+    if "duration_s" in data:
+        d = data["duration_s"]
+        if isinstance(d, bool) or not isinstance(d, int | float) or not math.isfinite(d):
+            raise InputError(f"{where}: duration_s must be a finite number of seconds, got {d!r}")
+    if "seed" in data:
+        s = data["seed"]
+        if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < 2**63:
+            raise InputError(f"{where}: seed must be an integer 0 to 2^63-1, got {s!r}")
 
 
 def validation_message(exc: Exception) -> str:

@@ -71,6 +71,9 @@ def _grid_from_xlsx(path: Path, src: str) -> tuple[list[list], list[int], list[s
             if _find_header(sheet) is not None:
                 rows = sheet
                 break
+    except Exception as exc:  # noqa: BLE001 - read-only mode parses the sheet XML lazily, here
+        msg = " ".join(str(exc).split())[:120] or type(exc).__name__
+        raise InputError(f"{src}: not a readable Excel workbook (broken sheet: {msg})") from None
     finally:
         wb.close()
     return rows, list(range(1, len(rows) + 1)), []

@@ -109,6 +109,13 @@ def _open_for_reading(path: Path) -> h5py.File:
         return h5py.File(path, "r", swmr=True)
 
 
+def _attr_value(v):
+    """A plain Python value of an HDF5 attribute (a scalar array becomes its item)."""
+    if isinstance(v, np.ndarray):
+        return v.item() if v.size == 1 else v
+    return v.item() if isinstance(v, np.generic) else v
+
+
 def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     """Read a hipexo log: (signals truncated to their common length, root attributes).
 
@@ -119,17 +126,26 @@ def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
         with _open_for_reading(path) as f:
             if f.attrs.get("format") != FORMAT:
                 raise InputError(f"{path}: not a hipexo log (no format attribute '{FORMAT}')")
-            attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+            attrs = {k: _attr_value(v) for k, v in f.attrs.items()}
+            # Only datasets stored in this file: external and soft links may dangle or loop.
+            names = [k for k in f.keys() if isinstance(f.get(k, getlink=True), h5py.HardLink)]
             data = {
                 k: f[k][()]
-                for k in f.keys()
+                for k in names
                 if isinstance(f[k], h5py.Dataset) and f[k].ndim == 1 and f[k].dtype.names is None
             }
-            if "n_written" in f.attrs:
-                n = int(f.attrs["n_written"])
-                data = {k: v[:n] for k, v in data.items()}
-    except OSError as exc:
-        raise InputError(f"{path}: cannot open as HDF5 ({exc})") from None
+            if "n_written" in attrs:
+                n = attrs["n_written"]
+                if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+                    raise InputError(f"{path}: attribute n_written must be a count, got {n!r}")
+                data = {k: v[: int(n)] for k, v in data.items()}
+            sim = attrs.get("simulated", 0)
+            if not (isinstance(sim, int | np.integer | bool | np.bool_) and int(sim) in (0, 1)):
+                raise InputError(f"{path}: attribute simulated must be 0 or 1, got {sim!r}")
+    except InputError:
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError) as exc:  # h5py's errors
+        raise InputError(f"{path}: not a readable HDF5 log ({' '.join(str(exc).split())})") from None
     if not data:
         raise InputError(f"{path}: the log holds no signals")
     n = min(len(v) for v in data.values())

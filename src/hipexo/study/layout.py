@@ -204,6 +204,9 @@ def open_study(root: Path) -> StudyData:
     for col in ("participant", "body_mass_kg"):
         if col not in parts.columns:
             raise InputError(f"{ppath}: no column {col!r}")
+    twice = parts["participant"].duplicated()
+    if twice.any():
+        raise InputError(f"{ppath}: participant {parts['participant'][twice].iloc[0]} is listed twice")
     mass = pd.to_numeric(parts["body_mass_kg"], errors="coerce")
     if not (np.isfinite(mass) & (mass > 0)).all():
         raise InputError(f"{ppath}: body_mass_kg must be a positive number on every row")

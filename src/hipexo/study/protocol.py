@@ -58,6 +58,13 @@ COLUMNS = [
 ]
 
 
+#: Schedule columns that hold numbers; those in REQUIRED_NUMERIC may not be empty.
+NUMERIC_COLUMNS = ("order", "block", "position", "end_timing_pct", "magnitude_nm_per_kg",
+                   "onset_pct", "peak_pct", "start_s", "duration_s")
+REQUIRED_NUMERIC = ("order", "block", "position", "start_s", "duration_s")
+_BOOL = {"true": True, "false": False, "1": True, "0": False, "1.0": True, "0.0": False}
+
+
 def condition_id(end_timing_pct: float, magnitude_nm_per_kg: float) -> str:
     """File-safe id of a powered condition, e.g. (21, 0.06) -> 'T21-M06'."""
     return f"T{end_timing_pct:g}-M{round(magnitude_nm_per_kg * 100):02d}"
@@ -238,6 +245,26 @@ def read_schedule(path: Path) -> pd.DataFrame:
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:
         raise InputError(f"{path}: schedule lacks columns {missing}")
+    for col in NUMERIC_COLUMNS:
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = (values.isna() & df[col].notna()) | ~np.isfinite(values.fillna(0.0))
+        if col in REQUIRED_NUMERIC:
+            bad |= df[col].isna()
+        if bad.any():
+            k = int(np.flatnonzero(bad.to_numpy())[0])
+            raise InputError(f"{path}: column {col} needs a finite number, got "
+                             f"{df[col].iloc[k]!r} on data row {k + 1}")
+        df[col] = values
+    truth = df["measured"].map(lambda v: _BOOL.get(str(v).strip().lower()))
+    if truth.isna().any():
+        k = int(np.flatnonzero(truth.isna().to_numpy())[0])
+        raise InputError(f"{path}: column measured needs True or False, got "
+                         f"{df['measured'].iloc[k]!r} on data row {k + 1}")
+    twice = df.duplicated(["participant", "order"], keep="first")
+    if twice.any():
+        r = df[twice].iloc[0]
+        raise InputError(f"{path}: participant {r.participant} has order {r.order:g} twice "
+                         f"(a row listed twice?)")
     df["steady_state_method"] = df["steady_state_method"].fillna("")
-    df["measured"] = df["measured"].astype(bool)
+    df["measured"] = truth.astype(bool)
     return df[COLUMNS]
