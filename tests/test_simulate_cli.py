@@ -53,7 +53,7 @@ def test_inject_adds_faults(capsys, tmp_path):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--end-timing", "150"], "end_pct"),
+        (["--end-timing", "150"], "--end-timing"),
         (["--onset", "17"], "rise"),
         (["--magnitude", "-1"], "magnitude"),
         (["--inject", "meteor"], "unknown fault"),

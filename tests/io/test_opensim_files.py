@@ -74,7 +74,7 @@ def test_missing_column_and_missing_file(tmp_path):
     path = write_table(tmp_path / "a.sto", ["time", "a"], np.zeros((2, 2)))
     with pytest.raises(InputError, match="no column 'b'"):
         read_table(path).column("b")
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="no such file|cannot read"):
         read_table(tmp_path / "nope.sto")
 
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, jsonable, out_dir
 
 
@@ -107,9 +108,9 @@ def biomech(
         None, "--exo-force", help="Load-cell force: hipexo log, .mot/.sto or CSV with measured_force_n_r/_l."),
     kinematics: Path | None = typer.Option(
         None, "--kinematics", help="Inverse-kinematics .mot with hip_flexion_r/_l (for hip power)."),
-    mass: float | None = typer.Option(None, "--mass", help="Body mass, kg [default: mean vertical GRF / g]."),
-    belt_speed: float = typer.Option(0.0, "--belt-speed", help="Treadmill belt speed, m/s (0: lab frame)."),
-    cutoff: float = typer.Option(6.0, "--cutoff", help="GRF low-pass cutoff, Hz (zero-lag Butterworth; 0 = no filter)."),
+    mass: float | None = typer.Option(None, "--mass", callback=F.POSITIVE, help="Body mass, kg [default: mean vertical GRF / g]."),
+    belt_speed: float = typer.Option(0.0, "--belt-speed", callback=F.BELT_SPEED, help="Treadmill belt speed, m/s (0: lab frame)."),
+    cutoff: float = typer.Option(6.0, "--cutoff", callback=F.CUTOFF, help="GRF low-pass cutoff, Hz (zero-lag Butterworth; 0 = no filter)."),
     up_axis: str = typer.Option("z", "--up-axis", help="C3D lab vertical axis (x, y, z, -x ...)."),
     forward_axis: str = typer.Option("x", "--forward-axis", help="C3D lab walking direction."),
     out: Path | None = OUT_OPTION,

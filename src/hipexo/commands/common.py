@@ -14,6 +14,7 @@ import typer
 
 from hipexo.config.defaults import SIMULATED_LABEL  # noqa: F401 (commands import it from here)
 
+
 def _check_out(value: Path | None) -> Path | None:
     """Refuse an unusable --out while the flags are parsed, before any work is done."""
     if value is not None:

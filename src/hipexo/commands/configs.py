@@ -33,7 +33,34 @@ def build_configs(file_cfg: dict, flags: dict, where: str):
                 table[field] = flags[flag]
     cc = build_model(ControllerConfig, ctrl | {"profile": prof}, f"{where} controller")
     tc = build_model(TwinConfig, twin, f"{where} twin")
+    check_twin_fits_controller(cc, tc, where)
     return cc, tc
+
+
+def check_twin_fits_controller(cc, tc, where: str) -> None:
+    """Refuse a twin whose sensors the controller's safety envelope would fault on at rest
+    (t = 0): such a run ends at once with a fault instead of simulating anything."""
+    import math
+
+    from hipexo.errors import InputError
+
+    def fail(what: str) -> None:
+        raise InputError(f"{where} twin: {what}; the controller would fault at t = 0")
+
+    if tc.dt_s != cc.dt_s:
+        fail(f"dt_s {tc.dt_s:g} s differs from the controller's tick {cc.dt_s:g} s")
+    if tc.heartbeat_period_s >= cc.heartbeat_timeout_s:
+        fail(f"heartbeat_period_s {tc.heartbeat_period_s:g} s is not below the controller's "
+             f"heartbeat timeout {cc.heartbeat_timeout_s:g} s")
+    # passive flexion springs pull on the cable all through walking, most at full extension
+    ext_rad = math.radians(tc.hip_extension_peak_deg)
+    spring_n = tc.flexion_spring_nm_per_rad * max(0.0, tc.flexion_spring_slack_rad - ext_rad) / tc.lever_arm_m
+    lo, hi = cc.load_cell_range_n
+    reach = abs(tc.load_cell_bias_n) + 4.0 * tc.load_cell_noise_n  # 4 SD: ~1 in 30000 samples
+    top = min(hi, cc.fuse_n)
+    if spring_n + reach >= top or tc.load_cell_bias_n - 4.0 * tc.load_cell_noise_n <= lo:
+        fail(f"load-cell readings (flexion springs {spring_n:.0f} N, bias {tc.load_cell_bias_n:g} N, "
+             f"noise {tc.load_cell_noise_n:g} N SD) reach outside {lo:g} to {top:g} N")
 
 
 def configs_from(config: Path | None, **flags):

@@ -15,26 +15,27 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
 from hipexo.errors import InputError
 
 
 def emulate(
-    port: int = typer.Option(9870, "--port", help="UDP port to listen on (0 = any free one)."),
+    port: int = typer.Option(9870, "--port", callback=F.PORT, help="UDP port to listen on (0 = any free one)."),
     host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on [loopback]."),
-    duration: float = typer.Option(None, "--duration", help="Serve this long, s [until Ctrl-C]."),
-    mass: float = typer.Option(None, "--mass", help="Body mass of the simulated walker, kg."),
-    stiffness: float = typer.Option(None, "--stiffness", help="Series spring, N/m."),
-    seed: int = typer.Option(0, "--seed", help="Random seed of the walker and of the faults."),
+    duration: float = typer.Option(None, "--duration", callback=F.RUN_DURATION, help="Serve this long, s [until Ctrl-C]."),
+    mass: float = typer.Option(None, "--mass", callback=F.POSITIVE, help="Body mass of the simulated walker, kg."),
+    stiffness: float = typer.Option(None, "--stiffness", callback=F.POSITIVE, help="Series spring, N/m."),
+    seed: int = typer.Option(0, "--seed", callback=F.SEED, help="Random seed of the walker and of the faults."),
     config: Path = typer.Option(None, "--config", help="TOML/JSON file with a twin table."),
-    drop_rate: float = typer.Option(0.0, "--drop-rate", help="Test: drop this fraction of frames."),
-    corrupt_rate: float = typer.Option(0.0, "--corrupt-rate", help="Test: corrupt this fraction."),
-    reorder_rate: float = typer.Option(0.0, "--reorder-rate", help="Test: send this fraction late."),
-    duplicate_rate: float = typer.Option(0.0, "--duplicate-rate", help="Test: send twice."),
+    drop_rate: float = typer.Option(0.0, "--drop-rate", callback=F.RATE, help="Test: drop this fraction of frames."),
+    corrupt_rate: float = typer.Option(0.0, "--corrupt-rate", callback=F.RATE, help="Test: corrupt this fraction."),
+    reorder_rate: float = typer.Option(0.0, "--reorder-rate", callback=F.RATE, help="Test: send this fraction late."),
+    duplicate_rate: float = typer.Option(0.0, "--duplicate-rate", callback=F.RATE, help="Test: send twice."),
     silent_after: float = typer.Option(
-        None, "--silent-after", help="Test: stop sending frames this many s after a host connects (keep running)."
+        None, "--silent-after", callback=F.NON_NEGATIVE, help="Test: stop sending frames this many s after a host connects (keep running)."
     ),
-    rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
+    rt_priority: int = typer.Option(50, "--rt-priority", callback=F.RT_PRIORITY, help="SCHED_FIFO priority if allowed, 0 = off."),
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:

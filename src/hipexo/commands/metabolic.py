@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
 
 
@@ -14,21 +15,21 @@ def metabolic(
         ..., help="Breath-by-breath file: generic CSV (units in the header) or Cosmed xlsx/csv."
     ),
     mass: float = typer.Option(
-        None, "--mass", help="Body mass, kg [default: the weight stored in the file]."
+        None, "--mass", callback=F.POSITIVE, help="Body mass, kg [default: the weight stored in the file]."
     ),
     method: str = typer.Option(
         "exp", "--method", help="exp: first-order asymptote after --start; mean: final 2 min."
     ),
     start: float = typer.Option(
-        None, "--start", help="Trial start (the condition change), s in the file's time."
+        None, "--start", callback=F.FINITE, help="Trial start (the condition change), s in the file's time."
     ),
-    end: float = typer.Option(None, "--end", help="Trial end, s in the file's time."),
+    end: float = typer.Option(None, "--end", callback=F.FINITE, help="Trial end, s in the file's time."),
     rest: Path = typer.Option(
         None, "--rest", help="Standing-rest file; adds net = walking - rest (mean of final 2 min)."
     ),
     equation: str = typer.Option("brockway", "--equation", help="brockway | peronnet | weir."),
     tau_fit: bool = typer.Option(False, "--tau-fit", help="Fit tau instead of fixing it (exp)."),
-    tau: float = typer.Option(42.0, "--tau", help="Fixed time constant for exp, s."),
+    tau: float = typer.Option(42.0, "--tau", callback=F.TAU, help="Fixed time constant for exp, s."),
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:

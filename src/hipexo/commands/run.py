@@ -13,6 +13,7 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
 from hipexo.errors import InputError
 
@@ -56,24 +57,24 @@ def _live_view(s: dict, duration_s: float | None, device: str):
 
 
 def run(
-    device: str = typer.Option("sim", "--device", help="sim (the twin) or udp://HOST:PORT."),
-    duration: float = typer.Option(None, "--duration", help="Run this long, s [until Ctrl-C]."),
-    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride {_FLAG}."),
-    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg {_FLAG}."),
-    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride {_FLAG}."),
-    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride {_FLAG}."),
-    mass: float = typer.Option(None, "--mass", help="Body mass, kg [default: 65.3]."),
-    stiffness: float = typer.Option(None, "--stiffness", help="Twin series spring, N/m (sim)."),
-    kp: float = typer.Option(None, "--kp", help="Proportional gain, device units [default: 95]."),
-    ki: float = typer.Option(None, "--ki", help="Integral gain, device units [default: 0]."),
-    kd: float = typer.Option(None, "--kd", help="Derivative gain, device units [default: 0]."),
-    seed: int = typer.Option(None, "--seed", help="Twin random seed (sim) [default: 0]."),
+    device: str = typer.Option("sim", "--device", callback=F.check_device_url, help="sim (the twin) or udp://HOST:PORT."),
+    duration: float = typer.Option(None, "--duration", callback=F.RUN_DURATION, help="Run this long, s [until Ctrl-C]."),
+    end_timing: float = typer.Option(None, "--end-timing", callback=F.PCT, help=f"End timing, % stride {_FLAG}."),
+    magnitude: float = typer.Option(None, "--magnitude", callback=F.FINITE, help=f"Peak torque, Nm/kg {_FLAG}."),
+    onset: float = typer.Option(None, "--onset", callback=F.PCT, help=f"Onset timing, % stride {_FLAG}."),
+    peak: float = typer.Option(None, "--peak", callback=F.PCT, help=f"Peak timing, % stride {_FLAG}."),
+    mass: float = typer.Option(None, "--mass", callback=F.POSITIVE, help="Body mass, kg [default: 65.3]."),
+    stiffness: float = typer.Option(None, "--stiffness", callback=F.POSITIVE, help="Twin series spring, N/m (sim)."),
+    kp: float = typer.Option(None, "--kp", callback=F.NON_NEGATIVE, help="Proportional gain, device units [default: 95]."),
+    ki: float = typer.Option(None, "--ki", callback=F.NON_NEGATIVE, help="Integral gain, device units [default: 0]."),
+    kd: float = typer.Option(None, "--kd", callback=F.NON_NEGATIVE, help="Derivative gain, device units [default: 0]."),
+    seed: int = typer.Option(None, "--seed", callback=F.SEED, help="Twin random seed (sim) [default: 0]."),
     config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
     inject: str = typer.Option(None, "--inject", help="sim: inject a fault (see simulate)."),
-    inject_at: float = typer.Option(None, "--inject-at", help="sim: fault time, s."),
+    inject_at: float = typer.Option(None, "--inject-at", callback=F.NON_NEGATIVE, help="sim: fault time, s."),
     bind: str = typer.Option(None, "--bind", help="Local address for a non-loopback device."),
-    rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
-    cpu: int = typer.Option(None, "--cpu", help="Pin the control loop to this CPU."),
+    rt_priority: int = typer.Option(50, "--rt-priority", callback=F.RT_PRIORITY, help="SCHED_FIFO priority if allowed, 0 = off."),
+    cpu: int = typer.Option(None, "--cpu", callback=F.CPU, help="Pin the control loop to this CPU."),
     in_thread: bool = typer.Option(False, "--in-thread", help="Loop in a thread, not a process."),
     live: bool = typer.Option(True, "--live/--no-live", help="Live status in the terminal."),
     out: Path = OUT_OPTION,
@@ -108,6 +109,9 @@ def run(
         seed=seed if seed is not None else int(file_cfg.get("seed", 0)), bind=bind,
         inject=inject, inject_at_s=inject_at, rt_priority=rt_priority or None, cpu=cpu,
     )  # fmt: skip
+    from hipexo.runtime.session import shared_nbytes
+
+    F.check_memory(shared_nbytes(spec), "--duration", "the run's shared log and timing record")
     folder = out_dir("run", out)
     config_dump = {"device": device, "duration_s": duration, "controller": cc.model_dump(),
                    "twin": tc.model_dump() if device == "sim" else None}  # fmt: skip

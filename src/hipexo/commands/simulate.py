@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, out_dir
 from hipexo.commands.configs import configs_from
 from hipexo.config import defaults as D
@@ -63,23 +64,23 @@ def plot_torque(result, path: Path, title: str = "") -> Path:
 
 
 def simulate(
-    end_timing: float = typer.Option(None, "--end-timing", help=f"End timing, % stride [default: {D.END_PCT:g}]."),
-    magnitude: float = typer.Option(None, "--magnitude", help=f"Peak torque, Nm/kg [default: {D.MAGNITUDE_NM_PER_KG:g}]."),
-    onset: float = typer.Option(None, "--onset", help=f"Onset timing, % stride [default: {D.ONSET_PCT:g}]."),
-    peak: float = typer.Option(None, "--peak", help=f"Peak timing, % stride [default: {D.PEAK_PCT:g}]."),
-    mass: float = typer.Option(None, "--mass", help=f"Body mass, kg [default: {D.BODY_MASS_KG:g}]."),
-    stiffness: float = typer.Option(None, "--stiffness", help=f"Series spring, N/m [default: {D.SPRING_STIFFNESS_N_PER_M:g}]."),
-    kp: float = typer.Option(None, "--kp", help=f"Proportional gain, device units [default: {D.KP:g}]."),
-    ki: float = typer.Option(None, "--ki", help=f"Integral gain, device units [default: {D.KI:g}]."),
-    kd: float = typer.Option(None, "--kd", help=f"Derivative gain, device units [default: {D.KD:g}]."),
-    duration: float = typer.Option(None, "--duration", help="Simulated walking, 1-600 s [default: 60]."),
-    seed: int = typer.Option(None, "--seed", help="Random seed [default: 0]."),
+    end_timing: float = typer.Option(None, "--end-timing", callback=F.PCT, help=f"End timing, % stride [default: {D.END_PCT:g}]."),
+    magnitude: float = typer.Option(None, "--magnitude", callback=F.FINITE, help=f"Peak torque, Nm/kg [default: {D.MAGNITUDE_NM_PER_KG:g}]."),
+    onset: float = typer.Option(None, "--onset", callback=F.PCT, help=f"Onset timing, % stride [default: {D.ONSET_PCT:g}]."),
+    peak: float = typer.Option(None, "--peak", callback=F.PCT, help=f"Peak timing, % stride [default: {D.PEAK_PCT:g}]."),
+    mass: float = typer.Option(None, "--mass", callback=F.POSITIVE, help=f"Body mass, kg [default: {D.BODY_MASS_KG:g}]."),
+    stiffness: float = typer.Option(None, "--stiffness", callback=F.POSITIVE, help=f"Series spring, N/m [default: {D.SPRING_STIFFNESS_N_PER_M:g}]."),
+    kp: float = typer.Option(None, "--kp", callback=F.NON_NEGATIVE, help=f"Proportional gain, device units [default: {D.KP:g}]."),
+    ki: float = typer.Option(None, "--ki", callback=F.NON_NEGATIVE, help=f"Integral gain, device units [default: {D.KI:g}]."),
+    kd: float = typer.Option(None, "--kd", callback=F.NON_NEGATIVE, help=f"Derivative gain, device units [default: {D.KD:g}]."),
+    duration: float = typer.Option(None, "--duration", callback=F.SIM_DURATION, help="Simulated walking, 1-600 s [default: 60]."),
+    seed: int = typer.Option(None, "--seed", callback=F.SEED, help="Random seed [default: 0]."),
     config: Path = typer.Option(None, "--config", help="TOML/JSON file: controller, twin tables."),
     inject: str = typer.Option(
         None, "--inject", help="Inject a fault mid-trial: force-spike, sensor-nan, sensor-stale, "
         "remote-stop, heartbeat-loss, no-heel-strike."
     ),
-    inject_at: float = typer.Option(None, "--inject-at", help="Fault time, s [default: mid-trial]."),
+    inject_at: float = typer.Option(None, "--inject-at", callback=F.NON_NEGATIVE, help="Fault time, s [default: mid-trial]."),
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:

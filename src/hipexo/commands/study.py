@@ -6,12 +6,13 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, emit, out_dir
 
 
 def study(
-    participants: int = typer.Option(10, "--participants", help="Virtual participants."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the cohort, block orders and noise."),
+    participants: int = typer.Option(10, "--participants", callback=F.PARTICIPANTS, help="Virtual participants."),
+    seed: int = typer.Option(0, "--seed", callback=F.SEED, help="Seed of the cohort, block orders and noise."),
     model: str = typer.Option(
         "empirical", "--model", help="Metabolic response of virtual participants: empirical | joint-work."
     ),
@@ -21,9 +22,9 @@ def study(
     scheduler: str = typer.Option(
         None, "--scheduler", help="Dask scheduler address (tcp://HOST:PORT): run trials on a cluster."
     ),
-    workers: int = typer.Option(2, "--workers", help="Local worker processes for the trials."),
+    workers: int = typer.Option(2, "--workers", callback=F.WORKERS, help="Local worker processes for the trials."),
     time_scale: float = typer.Option(
-        1.0, "--time-scale", help="Multiply every protocol duration (tests only; 1 = the paper's)."
+        1.0, "--time-scale", callback=F.TIME_SCALE, help="Multiply every protocol duration (tests only; 1 = the paper's)."
     ),
     predictors: str = typer.Option(
         "desired", "--predictors", help="Mag and Tim of the mixed models: desired | delivered."

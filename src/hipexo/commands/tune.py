@@ -6,16 +6,17 @@ from pathlib import Path
 
 import typer
 
+from hipexo.commands import flags as F
 from hipexo.commands.common import JSON_OPTION, OUT_OPTION, emit, out_dir
 
 
 def tune(
-    magnitude: float = typer.Option(0.12, "--magnitude", help="peak torque, Nm/kg (the paper's high level)"),
-    end_timing: float = typer.Option(44.6, "--end-timing", help="end of extension torque, % stride"),
-    mass: float = typer.Option(65.3, "--mass", help="body mass, kg"),
-    duration: float = typer.Option(40.0, "--duration", help="simulated seconds per point and seed (>= 30 strides at 40 s)"),
-    seeds: int = typer.Option(2, "--seeds", help="walking seeds averaged per point"),
-    workers: int = typer.Option(2, "--workers", help="parallel processes"),
+    magnitude: float = typer.Option(0.12, "--magnitude", callback=F.FINITE, help="peak torque, Nm/kg (the paper's high level)"),
+    end_timing: float = typer.Option(44.6, "--end-timing", callback=F.PCT, help="end of extension torque, % stride"),
+    mass: float = typer.Option(65.3, "--mass", callback=F.POSITIVE, help="body mass, kg"),
+    duration: float = typer.Option(40.0, "--duration", callback=F.TUNE_DURATION, help="simulated seconds per point and seed (>= 30 strides at 40 s)"),
+    seeds: int = typer.Option(2, "--seeds", callback=F.WORKERS, help="walking seeds averaged per point"),
+    workers: int = typer.Option(2, "--workers", callback=F.WORKERS, help="parallel processes"),
     config: Path | None = typer.Option(None, "--config", help="TOML/JSON with [controller] and [twin] tables"),
     out: Path | None = OUT_OPTION,
     as_json: bool = JSON_OPTION,

@@ -9,7 +9,7 @@ values beside them. docs/twin.md describes the model.
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hipexo.config import defaults as D
 
@@ -31,10 +31,10 @@ class TwinConfig(BaseModel):
     creep_time_s: float = Field(D.CREEP_TIME_S, gt=0.002, description="creep time constant c/k, s")
     sheath_mu_wrap: float = Field(
         D.SHEATH_MU_WRAP, ge=0.0, le=3.0, description="capstan exponent mu x sheath wrap angle")
-    lever_arm_m: float = Field(D.LEVER_ARM_M, gt=0.0, description="cable moment arm, m")
+    lever_arm_m: float = Field(D.LEVER_ARM_M, gt=0.0, le=0.5, description="cable moment arm, m")
     # passive flexion springs (the true ones; the controller has its own model) [choice]
     flexion_spring_nm_per_rad: float = Field(D.FLEXION_SPRING_NM_PER_RAD, ge=0.0)
-    flexion_spring_slack_rad: float = D.FLEXION_SPRING_SLACK_RAD
+    flexion_spring_slack_rad: float = Field(D.FLEXION_SPRING_SLACK_RAD, ge=-1.6, le=1.6)
     # motor velocity servo [calibrated lag and delay; seed limits]
     motor_tau_s: float = Field(D.MOTOR_TAU_S, gt=0.0, description="first-order lag, s")
     motor_delay_s: float = Field(D.MOTOR_DELAY_S, ge=0.0, le=0.1, description="transport delay, s")
@@ -42,17 +42,29 @@ class TwinConfig(BaseModel):
     a_max_m_per_s2: float = Field(D.MOTOR_A_MAX_M_PER_S2, gt=0.0)
     # sensors
     load_cell_noise_n: float = Field(D.LOAD_CELL_NOISE_N, ge=0.0, description="white noise SD, N")
-    load_cell_bias_n: float = D.LOAD_CELL_BIAS_N
+    load_cell_bias_n: float = Field(D.LOAD_CELL_BIAS_N, ge=-1000.0, le=1000.0)
     grf_noise_n: float = Field(D.GRF_NOISE_N, ge=0.0)
     heartbeat_period_s: float = Field(D.HEARTBEAT_PERIOD_S, gt=0.0)
     # walking [Winter 1991; Hausdorff 2005; Perry 1992]
     stride_time_s: float = Field(D.STRIDE_TIME_S, gt=0.3, lt=3.0)
     stride_time_cv: float = Field(D.STRIDE_TIME_CV, ge=0.0, le=0.2)
     stance_fraction: float = Field(D.STANCE_FRACTION, gt=0.3, lt=0.9)
-    hip_flexion_at_hs_deg: float = D.HIP_FLEXION_AT_HS_DEG
-    hip_extension_peak_deg: float = D.HIP_EXTENSION_PEAK_DEG
+    hip_flexion_at_hs_deg: float = Field(D.HIP_FLEXION_AT_HS_DEG, ge=0.0, le=90.0)
+    hip_extension_peak_deg: float = Field(D.HIP_EXTENSION_PEAK_DEG, ge=-60.0, le=30.0)
     exo_mass_kg: float = Field(D.EXO_MASS_KG, ge=0.0, description="adds to body weight on the belts")
-    dt_s: float = Field(D.CONTROL_DT_S, gt=0.0, le=0.01, description="physics and control tick, s")
+    # >= 0.1 ms: a finer tick multiplies the work and the delay line (128 ticks) overflows
+    dt_s: float = Field(D.CONTROL_DT_S, ge=1e-4, le=0.01, description="physics and control tick, s")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TwinConfig:
+        from hipexo.twin.actuator import MAX_DELAY_TICKS
+
+        if self.hip_extension_peak_deg >= self.hip_flexion_at_hs_deg:
+            raise ValueError("hip_extension_peak_deg must lie below hip_flexion_at_hs_deg")
+        if self.motor_delay_s / self.dt_s >= MAX_DELAY_TICKS:
+            raise ValueError(f"motor_delay_s {self.motor_delay_s:g} s is {MAX_DELAY_TICKS} ticks "
+                             f"of dt_s {self.dt_s:g} s or more; the delay line holds fewer")
+        return self
 
     @property
     def k_eff_n_per_m(self) -> float:
