@@ -127,7 +127,7 @@ def test_human_summary_and_help(quiet_file, capsys, tmp_path):
         (["--equation", "harris"], "--equation must be one of"),
         (["--start", 300, "--end", 200], "must be after"),
         (["--start", 330, "--method", "mean"], "mean method needs"),
-        (["--mass", -3], "--mass must be positive"),
+        (["--mass", -3], "Invalid value for --mass"),
         (["--method", "mean", "--tau-fit"], "--tau-fit applies"),
     ],
 )

@@ -108,7 +108,7 @@ def biomech(
         None, "--exo-force", help="Load-cell force: hipexo log, .mot/.sto or CSV with measured_force_n_r/_l."),
     kinematics: Path | None = typer.Option(
         None, "--kinematics", help="Inverse-kinematics .mot with hip_flexion_r/_l (for hip power)."),
-    mass: float | None = typer.Option(None, "--mass", callback=F.POSITIVE, help="Body mass, kg [default: mean vertical GRF / g]."),
+    mass: float | None = typer.Option(None, "--mass", callback=F.body_mass, help="Body mass, kg [default: mean vertical GRF / g]."),
     belt_speed: float = typer.Option(0.0, "--belt-speed", callback=F.BELT_SPEED, help="Treadmill belt speed, m/s (0: lab frame)."),
     cutoff: float = typer.Option(6.0, "--cutoff", callback=F.CUTOFF, help="GRF low-pass cutoff, Hz (zero-lag Butterworth; 0 = no filter)."),
     up_axis: str = typer.Option("z", "--up-axis", help="C3D lab vertical axis (x, y, z, -x ...)."),
@@ -144,6 +144,9 @@ def biomech(
         hip_flexion_moment_nm=moment_series, exo_force_n=exo_series if moment_series else None,
         hip_flexion_angle_rad=angle_series, cutoff_hz=cutoff,
     )
+    from hipexo.config.plausibility import check_biomech_result
+
+    check_biomech_result(result, mass_given=mass, grf=str(grf), moments=str(moments) if moments else None)
     folder = out_dir("biomech", out)
     title = f"{grf.name}: stride curves (mean +- SD, outlier strides removed)"
     if trial.simulated:

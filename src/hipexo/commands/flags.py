@@ -113,3 +113,16 @@ WORKERS = number(1, 256)
 PORT = number(0, 65535)
 RT_PRIORITY = number(0, 99)
 CPU = number(0, 4095)
+
+
+def body_mass(param: typer.CallbackParam, value):
+    """--mass of a recording: finite and inside the plausible body masses (grams are named)."""
+    value = FINITE(param, value)
+    if value is not None:
+        from hipexo.config.plausibility import check_body_mass
+
+        try:
+            check_body_mass(value, "--mass")
+        except InputError as exc:
+            raise typer.BadParameter(str(exc).removeprefix("--mass: "), param_hint="--mass") from None
+    return value

@@ -15,7 +15,7 @@ def metabolic(
         ..., help="Breath-by-breath file: generic CSV (units in the header) or Cosmed xlsx/csv."
     ),
     mass: float = typer.Option(
-        None, "--mass", callback=F.POSITIVE, help="Body mass, kg [default: the weight stored in the file]."
+        None, "--mass", callback=F.body_mass, help="Body mass, kg [default: the weight stored in the file]."
     ),
     method: str = typer.Option(
         "exp", "--method", help="exp: first-order asymptote after --start; mean: final 2 min."
@@ -52,12 +52,14 @@ def metabolic(
     if not tau > 0:
         raise InputError(f"--tau must be positive, got {tau}")
 
+    from hipexo.config.plausibility import check_body_mass, check_breaths, check_metabolic_w_per_kg
+
     breaths = read_gas_file(file)
+    check_breaths(breaths["vo2_ml_per_s"], breaths["vco2_ml_per_s"], str(file))
     body_mass = mass if mass is not None else breaths.attrs.get("body_mass_kg")
     if body_mass is None:
         raise InputError(f"{file}: no body mass in the file; give --mass KG")
-    if not body_mass > 0:
-        raise InputError(f"--mass must be positive, got {body_mass}")
+    check_body_mass(body_mass, f"{file}" if mass is None else "--mass")
     try:
         est = estimate_metabolic_power(
             breaths, method=method, start_s=start, end_s=end, equation=equation, tau_s=tau,
@@ -65,6 +67,7 @@ def metabolic(
         )
     except InputError as exc:  # name the file the problem belongs to
         raise InputError(f"{file}: {exc}") from None
+    check_metabolic_w_per_kg(est.w_per_kg(body_mass), str(file))
     simulated = bool(breaths.attrs.get("simulated"))
     result = {
         "file": str(file),
@@ -89,6 +92,7 @@ def metabolic(
         result["initial_w"] = est.steady.y0
     if rest is not None:
         rest_breaths = read_gas_file(rest)
+        check_breaths(rest_breaths["vo2_ml_per_s"], rest_breaths["vco2_ml_per_s"], f"{rest} (rest)")
         try:
             rest_est = estimate_metabolic_power(rest_breaths, method="mean", equation=equation)
         except InputError as exc:

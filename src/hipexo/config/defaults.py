@@ -188,3 +188,19 @@ MIN_GRF_CUTOFF_HZ = 0.5  # below the ~0.9 Hz stride frequency a low-pass removes
 MAX_TIME_SCALE = 10.0  # `study --time-scale`: at most 10x the paper's durations [choice]
 # Physical ranges a walking recording must fall in; outside = wrong units, axis or column.
 PLAUSIBLE_BELT_SPEED_M_PER_S = (0.0, 10.0)  # treadmill walking 0.5-2 m/s; sprint ~10 m/s [choice]
+PLAUSIBLE_BODY_MASS_KG = (20.0, 250.0)  # adults and older children; the paper's cohort 65 +- 13 kg [choice]
+# Whole-body VO2: rest ~3.5 mL/kg/min (250 mL/min at 70 kg) to elite VO2max ~6-7 L/min
+# [Bassett & Howley 2000, Med. Sci. Sports Exerc. 32:70-84]; the median breath of a file.
+PLAUSIBLE_VO2_ML_PER_MIN = (50.0, 8000.0)
+PLAUSIBLE_RER = (0.6, 1.5)  # fat 0.7, carbohydrate 1.0, heavy exercise to ~1.3 [PM]
+# Gross metabolic power: standing rest ~1.2-1.5 W/kg, VO2max ~20-28 W/kg [Bassett & Howley 2000]
+PLAUSIBLE_METABOLIC_W_PER_KG = (0.5, 30.0)
+# Mean summed vertical GRF over whole strides / body weight: 1 on level ground (momentum), plus
+# the exoskeleton's mass on the belts (5.77 kg on 65 kg: 1.09) [paper §2.4; choice of margin]
+PLAUSIBLE_MEAN_GRF_BW = (0.7, 1.5)
+PLAUSIBLE_STANCE_FRACTION = (0.3, 0.85)  # walking ~0.62 [Perry 1992], running ~0.35 [choice]
+# Peak |hip moment| per kg: ~1 Nm/kg walking [Winter 1991], ~3 Nm/kg sprinting [choice: 5]
+PLAUSIBLE_HIP_MOMENT_NM_PER_KG = 5.0
+# |Work| of one limb-power burst per stride and kg: ~0.1-0.5 J/kg walking [Donelan 2002]
+PLAUSIBLE_WORK_PER_STRIDE_J_PER_KG = 5.0
+LBF_N = 4.4482216152605  # newtons per pound-force (exact by definition)

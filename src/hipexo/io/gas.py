@@ -123,7 +123,7 @@ def _number(cell, decimal_comma: bool) -> float | None:
     """float, NaN for a missing cell, None for text that is not a number."""
     if _is_blank(cell):
         return np.nan
-    if isinstance(cell, bool):
+    if isinstance(cell, bool | np.bool_):
         return None
     if isinstance(cell, int | float):
         return float(cell)
@@ -157,7 +157,7 @@ def _clock_s(cell, decimal_comma: bool) -> tuple[float | None, bool]:
 
 def _column(rows, col, src, label, line_no, decimal_comma) -> np.ndarray:
     cells = [row[col] if col < len(row) else None for row in rows]
-    if not decimal_comma:
+    if not decimal_comma and not any(isinstance(c, bool) for c in cells):
         try:  # fast path: every cell already a number (None -> NaN)
             return np.array(cells, dtype=float)
         except (TypeError, ValueError):
@@ -203,18 +203,23 @@ def _finish(src, fmt, t, vo2, vco2, line_no, *, allow_ties, meta, simulated, mas
     return df
 
 
-def _comment_meta(comments: list[str]) -> tuple[dict, bool, float | None]:
+def _comment_meta(comments: list[str], src: str = "") -> tuple[dict, bool, float | None]:
     meta: dict[str, str] = {}
     for c in comments:
         m = re.match(r"^([A-Za-z_][\w ()/.-]*?)\s*[:=]\s*(.+)$", c)
         if m:
             meta[m.group(1).strip()] = m.group(2).strip()
     simulated = any("simulated" in c.lower() for c in comments)
-    mass = None
-    for k, v in meta.items():
-        if k.lower() in ("body_mass_kg", "body mass (kg)", "mass_kg"):
-            mass = _number(v, False)
-    return meta, simulated, mass if mass is not None and np.isfinite(mass) else None
+    masses = []
+    for c in comments:  # every mass line, not only the last one the dict kept
+        m = re.match(r"^(body_mass_kg|body mass \(kg\)|mass_kg)\s*[:=]\s*(.+)$", c, re.IGNORECASE)
+        if m:
+            masses.append(_number(m.group(2).strip(), False))
+    masses = [x for x in masses if x is not None and np.isfinite(x)]
+    if len(set(masses)) > 1:
+        raise InputError(f"{src}: the file gives {len(masses)} different body masses "
+                         f"({', '.join(f'{x:g}' for x in masses)} kg); keep one, or give --mass KG")
+    return meta, simulated, masses[0] if masses else None
 
 
 # --- the two layouts ----------------------------------------------------------------------
@@ -247,7 +252,7 @@ def _generic(src, fmt, header, rows, line_no, comments, decimal_comma) -> pd.Dat
     names = [_name(c) for c in header]
     filled = [k for k, r in enumerate(rows) if not all(_is_blank(c) for c in r)]
     rows, line_no = [rows[k] for k in filled], [line_no[k] for k in filled]
-    meta, simulated, mass = _comment_meta(comments)
+    meta, simulated, mass = _comment_meta(comments, src)
     (tcol, tfactor), gas = _generic_columns(names, src)
     t = _column(rows, tcol, src, names[tcol], line_no, decimal_comma) * tfactor
     vo2, vco2 = (
@@ -319,7 +324,7 @@ def _cosmed(src, fmt, grid, h, line_no, comments, decimal_comma) -> pd.DataFrame
     vo2 = _column(rows, cols["vo2"], src, "VO2", lines, decimal_comma) * factors["vo2"]
     vco2 = _column(rows, cols["vco2"], src, "VCO2", lines, decimal_comma) * factors["vco2"]
     meta, mass = _cosmed_meta(grid, h, tcol, decimal_comma)
-    c_meta, simulated, c_mass = _comment_meta(comments)
+    c_meta, simulated, c_mass = _comment_meta(comments, src)
     meta.update(c_meta)
     return _finish(src, fmt, times, vo2, vco2, lines, allow_ties=True, meta=meta,
                    simulated=simulated, mass=mass if mass is not None else c_mass)

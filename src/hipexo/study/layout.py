@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 
 from hipexo.config.defaults import BELT_SPEED_M_PER_S, MAX_CONFIG_FILE_BYTES, MAX_TEXT_FILE_BYTES
+from hipexo.config.plausibility import check_body_mass
 from hipexo.errors import InputError
 from hipexo.io.paths import input_file
 from hipexo.study.protocol import REST, read_schedule
@@ -210,6 +211,8 @@ def open_study(root: Path) -> StudyData:
     mass = pd.to_numeric(parts["body_mass_kg"], errors="coerce")
     if not (np.isfinite(mass) & (mass > 0)).all():
         raise InputError(f"{ppath}: body_mass_kg must be a positive number on every row")
+    for pid, m in zip(parts["participant"], mass, strict=True):
+        check_body_mass(m, f"{ppath} participant {pid}", fix="body_mass_kg in kg")
     parts = parts.set_index("participant")
     schedule = read_schedule(root / "schedule.csv")
     missing = sorted(set(schedule.participant) - set(parts.index))
