@@ -85,11 +85,52 @@ def _shared_file_dir() -> str:
     return "/dev/shm" if os.path.isdir("/dev/shm") else tempfile.gettempdir()
 
 
+#: Shared files are named ``hipexo-run-<pid of the creating process>-<random>.shm``.
+SHARED_PREFIX = "hipexo-run-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive, not ours
+        return True
+    return True
+
+
+def remove_stale_shared_files(folder: str | None = None) -> list[str]:
+    """Remove shared files whose creating process is gone (a run killed with SIGKILL before its
+    control process unlinked the file leaves it behind). Returns the removed paths."""
+    import re
+
+    folder = folder or _shared_file_dir()
+    pattern = re.compile(rf"^{SHARED_PREFIX}(\d+)-[^/]+\.shm$")
+    removed = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        m = pattern.match(name)
+        if m and not _alive(int(m.group(1))):
+            path = os.path.join(folder, name)
+            try:
+                os.unlink(path)
+                removed.append(path)
+            except OSError:  # removed meanwhile, or not ours
+                pass
+    return removed
+
+
 def create_shared_file(nbytes: int) -> tuple[str, mmap.mmap]:
-    """A new zero-filled file of `nbytes` bytes, mapped; (path, map)."""
+    """A new zero-filled file of `nbytes` bytes, mapped; (path, map). Stale files of dead
+    runs are removed first."""
     import tempfile
 
-    fd, path = tempfile.mkstemp(prefix="hipexo-run-", suffix=".shm", dir=_shared_file_dir())
+    remove_stale_shared_files()
+    fd, path = tempfile.mkstemp(prefix=f"{SHARED_PREFIX}{os.getpid()}-", suffix=".shm",
+                                dir=_shared_file_dir())
     try:
         os.ftruncate(fd, nbytes)
         return path, mmap.mmap(fd, nbytes)
