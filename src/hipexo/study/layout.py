@@ -44,8 +44,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hipexo.config.defaults import BELT_SPEED_M_PER_S
+from hipexo.config.defaults import BELT_SPEED_M_PER_S, MAX_CONFIG_FILE_BYTES, MAX_TEXT_FILE_BYTES
+from hipexo.config.plausibility import check_body_mass
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 from hipexo.study.protocol import REST, read_schedule
 
 FORMAT = "hipexo-study"
@@ -94,11 +96,10 @@ def plain(o):
 
 
 def read_json(path: Path) -> dict:
+    path = input_file(path, "JSON file", MAX_CONFIG_FILE_BYTES)
     try:
-        return json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return json.loads(path.read_bytes().decode("utf-8"))
+    except (ValueError, RecursionError) as exc:  # bad JSON or UTF-8, a 5000-digit integer, nesting
         raise InputError(f"{path}: not valid JSON ({exc})") from None
 
 
@@ -210,6 +211,7 @@ def open_study(root: Path) -> StudyData:
     ppath = root / "participants.csv"
     if not ppath.exists():
         raise InputError(f"{ppath}: no such file (participant, body_mass_kg per row)")
+    input_file(ppath, "participants table", MAX_TEXT_FILE_BYTES)
     try:
         parts = pd.read_csv(ppath, dtype={"participant": str})
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
@@ -217,9 +219,14 @@ def open_study(root: Path) -> StudyData:
     for col in ("participant", "body_mass_kg"):
         if col not in parts.columns:
             raise InputError(f"{ppath}: no column {col!r}")
+    twice = parts["participant"].duplicated()
+    if twice.any():
+        raise InputError(f"{ppath}: participant {parts['participant'][twice].iloc[0]} is listed twice")
     mass = pd.to_numeric(parts["body_mass_kg"], errors="coerce")
     if not (np.isfinite(mass) & (mass > 0)).all():
         raise InputError(f"{ppath}: body_mass_kg must be a positive number on every row")
+    for pid, m in zip(parts["participant"], mass, strict=True):
+        check_body_mass(m, f"{ppath} participant {pid}", fix="body_mass_kg in kg")
     parts = parts.set_index("participant")
     schedule = read_schedule(root / "schedule.csv")
     missing = sorted(set(schedule.participant) - set(parts.index))

@@ -35,6 +35,7 @@ from hipexo.config.defaults import (
     END_TIMING_LEVELS_PCT,
     LONG_TRIAL_S,
     MAGNITUDE_LEVELS_NM_PER_KG,
+    MAX_TEXT_FILE_BYTES,
     N_BLOCKS,
     ONSET_PCT,
     PEAK_PCT,
@@ -44,6 +45,7 @@ from hipexo.config.defaults import (
     WARMUP_S,
 )
 from hipexo.errors import InputError
+from hipexo.io.paths import input_file
 
 POWER_OFF = "Power-Off"
 NO_EXO = "No-Exo"
@@ -54,6 +56,13 @@ COLUMNS = [
     "end_timing_pct", "magnitude_nm_per_kg", "onset_pct", "peak_pct", "start_s", "duration_s",
     "measured", "steady_state_method",
 ]
+
+
+#: Schedule columns that hold numbers; those in REQUIRED_NUMERIC may not be empty.
+NUMERIC_COLUMNS = ("order", "block", "position", "end_timing_pct", "magnitude_nm_per_kg",
+                   "onset_pct", "peak_pct", "start_s", "duration_s")
+REQUIRED_NUMERIC = ("order", "block", "position", "start_s", "duration_s")
+_BOOL = {"true": True, "false": False, "1": True, "0": False, "1.0": True, "0.0": False}
 
 
 def condition_id(end_timing_pct: float, magnitude_nm_per_kg: float) -> str:
@@ -228,8 +237,7 @@ def write_schedule(schedule: pd.DataFrame, path: Path) -> Path:
 def read_schedule(path: Path) -> pd.DataFrame:
     """Read a schedule CSV; InputError naming the file when columns are missing."""
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: no such schedule file")
+    input_file(path, "schedule file", MAX_TEXT_FILE_BYTES)
     try:
         df = pd.read_csv(path, dtype={"participant": str, "condition": str})
     except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
@@ -237,6 +245,26 @@ def read_schedule(path: Path) -> pd.DataFrame:
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:
         raise InputError(f"{path}: schedule lacks columns {missing}")
+    for col in NUMERIC_COLUMNS:
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = (values.isna() & df[col].notna()) | ~np.isfinite(values.fillna(0.0))
+        if col in REQUIRED_NUMERIC:
+            bad |= df[col].isna()
+        if bad.any():
+            k = int(np.flatnonzero(bad.to_numpy())[0])
+            raise InputError(f"{path}: column {col} needs a finite number, got "
+                             f"{df[col].iloc[k]!r} on data row {k + 1}")
+        df[col] = values
+    truth = df["measured"].map(lambda v: _BOOL.get(str(v).strip().lower()))
+    if truth.isna().any():
+        k = int(np.flatnonzero(truth.isna().to_numpy())[0])
+        raise InputError(f"{path}: column measured needs True or False, got "
+                         f"{df['measured'].iloc[k]!r} on data row {k + 1}")
+    twice = df.duplicated(["participant", "order"], keep="first")
+    if twice.any():
+        r = df[twice].iloc[0]
+        raise InputError(f"{path}: participant {r.participant} has order {r.order:g} twice "
+                         f"(a row listed twice?)")
     df["steady_state_method"] = df["steady_state_method"].fillna("")
-    df["measured"] = df["measured"].astype(bool)
+    df["measured"] = truth.astype(bool)
     return df[COLUMNS]
