@@ -83,8 +83,10 @@ def test_statsmodels_fit_matches_independent_profile_likelihood(reml):
     np.testing.assert_allclose(got_se, se, rtol=1e-6)
     assert fit.sigma2_residual == pytest.approx(s2, rel=1e-5)
     assert fit.tau2_participant == pytest.approx(tau2, rel=1e-4)
-    if not reml:  # ML log-likelihoods feed the LR tests: must be the exact Gaussian one
-        assert fit.loglik == pytest.approx(ll, abs=1e-6)
+    # ML log-likelihoods feed the LR tests; the REML one is reported and compared with lme4 and
+    # fitlme: both must be the exact Gaussian criterion on the data's scale (the fit scales
+    # the design columns internally, which shifts the REML value unless taken back out).
+    assert fit.loglik == pytest.approx(ll, abs=1e-6)
     # t-tests with residual df, as fitlme
     assert fit.df == len(d) - 4 and fit.df_method == DF_METHOD
     t = got / got_se

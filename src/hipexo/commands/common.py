@@ -57,13 +57,16 @@ def emit(result: dict, as_json: bool, title: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    # Long values wrap (overflow="fold" also breaks a path without spaces) instead of being
+    # cut: a cut key value (a work rate, a round-trip time) reads as if it were the whole.
     table = Table(title=title, show_header=False)
+    table.add_column("key", no_wrap=True)
+    table.add_column("value", overflow="fold")
     for key, value in jsonable(result).items():
         if isinstance(value, float):
             text = f"{value:.4g}"
         elif isinstance(value, dict | list):
             text = json.dumps(value)
-            text = text if len(text) < 200 else text[:197] + "..."
         else:
             text = str(value)
         table.add_row(key, text)

@@ -160,12 +160,16 @@ def fit_mixed(
     if n <= p:
         raise InputError(f"mixed model: {n} observations for {p} coefficients")
     # Columns span orders of magnitude (Mag ~ 0.1, Mag x Tim^2 ~ 300): scale them to unit RMS
-    # for the optimiser; estimates are equivariant and the ML likelihood invariant.
+    # for the optimiser; estimates are equivariant and the ML likelihood invariant. The REML
+    # likelihood is not: it holds -1/2 log|X'V^-1 X|, which the scaling shifts by
+    # +sum(log col_scale); that shift is taken back out below (data's scale, as lme4/fitlme).
     col_scale = np.sqrt(np.mean(x**2, axis=0))
     if np.any(col_scale == 0) or np.linalg.matrix_rank(x / col_scale) < p:
         raise InputError(f"mixed model: terms {list(terms)} are collinear in these data")
     beta_s, sigma2, tau2, loglik, notes = _fit_random_intercept(y, x / col_scale, groups, reml)
     beta = beta_s / col_scale
+    if reml:
+        loglik -= float(np.sum(np.log(col_scale)))
     if tau2 <= 1e-8 * sigma2:
         notes.append("participant variance at (or near) zero")
     cov = conditional_fe_cov(x, groups, sigma2, tau2)

@@ -221,7 +221,9 @@ def write_schedule(schedule: pd.DataFrame, path: Path) -> Path:
     """Write the schedule table as CSV (the file a real session follows)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    schedule.to_csv(path, index=False, float_format="%.17g")
+    # No float_format: pandas writes the shortest text that reads back to the same float
+    # (0.06, not %.17g's 0.059999999999999998), so the file is exact and readable.
+    schedule.to_csv(path, index=False)
     return path
 
 
