@@ -55,12 +55,36 @@ COMMANDS: list[tuple[str, str, str]] = [
 ]
 
 
+class _Interrupted(Exception):
+    """Ctrl-C inside a command, carried past typer (which turns it into a silent Exit(130))."""
+
+
+def _catch_interrupt(function):
+    import functools
+
+    @functools.wraps(function)  # typer reads the signature through __wrapped__
+    def command(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except KeyboardInterrupt as exc:
+            raise _Interrupted() from exc
+
+    return command
+
+
 def _register() -> None:
     import importlib
 
     for name, module, function in COMMANDS:
         mod = importlib.import_module(f"hipexo.commands.{module}")
-        app.command(name)(getattr(mod, function))
+        app.command(name)(_catch_interrupt(getattr(mod, function)))
+
+
+def _interrupted(prog: str, cause: BaseException | None) -> int:
+    """One line for Ctrl-C; the interrupt may say what was saved (hipexo study, tune)."""
+    detail = str(cause) if isinstance(cause, KeyboardInterrupt) else ""
+    sys.stderr.write(f"{prog}: interrupted{': ' + detail if detail else ''}\n")
+    return 130
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,15 +96,16 @@ def main(argv: list[str] | None = None) -> int:
         return int(result) if isinstance(result, int) else 0
     except typer.Exit as exc:
         return exc.exit_code
+    except _Interrupted as exc:
+        return _interrupted(prog, exc.__cause__)
     except _cx.UsageError as exc:
         sys.stderr.write(f"{prog}: error: {' '.join(exc.format_message().split())}\n")
         return 2
     except InputError as exc:
         sys.stderr.write(f"{prog}: error: {exc}\n")
         return 2
-    except (typer.Abort, KeyboardInterrupt):
-        sys.stderr.write(f"{prog}: interrupted\n")
-        return 130
+    except (typer.Abort, KeyboardInterrupt) as exc:
+        return _interrupted(prog, exc.__cause__ if isinstance(exc, typer.Abort) else exc)
     except Exception as exc:  # noqa: BLE001 - the last line of defence: no traceback for users
         if os.environ.get("HIPEXO_DEBUG"):
             raise

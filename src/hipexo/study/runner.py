@@ -116,8 +116,30 @@ def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
         raise InputError(f"cannot reach the Dask scheduler at {address} ({exc})") from None
 
 
+def _ignore_sigint() -> None:
+    """Pool-worker initialiser: Ctrl-C in a terminal goes to the whole process group; the
+    parent alone handles it (a worker interrupted mid-trial would print its own traceback)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C while trials ran: `done` of `total` finished trials are saved in the cache."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"{done} of {total} trials finished")
+        self.done, self.total = done, total
+
+
 def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
-    """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar."""
+    """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar.
+
+    Ctrl-C: queued trials are cancelled and running ones stopped at once (their workers are
+    terminated; a trial's cache file is written last, atomically, so a stopped trial is simply
+    redone by the next run), then `StudyInterrupted` says how many finished.
+    """
+    import signal
     from contextlib import ExitStack
 
     from rich.console import Console
@@ -128,39 +150,52 @@ def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
     console = Console(stderr=True)
     show = opts.progress and console.is_terminal
     results: list[dict] = []
-    with ExitStack() as stack:
-        if opts.scheduler:
+    stop = None  # how to stop the running work at once on Ctrl-C
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        with ExitStack() as stack:
+            if opts.scheduler:
+                try:
+                    from dask.distributed import Client
+                    from dask.distributed import as_completed as completed
+                except ImportError as exc:  # pragma: no cover - dask is a dependency
+                    raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
+                _check_reachable(opts.scheduler)
+                try:
+                    client = stack.enter_context(Client(opts.scheduler, timeout="10s"))
+                except (OSError, TimeoutError, ValueError) as exc:
+                    raise InputError(f"cannot reach the Dask scheduler at {opts.scheduler} ({exc})") from None
+                submitted = [client.submit(trial_task, t, pure=False) for t in tasks]
+                stop = lambda: client.cancel(submitted)  # noqa: E731
+                items = (f.result() for f in completed(submitted))
+            elif opts.workers <= 1 or len(tasks) == 1:
+                items = (trial_task(t) for t in tasks)
+            else:
+                # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
+                # The pool forks its workers here, before the progress bar's thread starts.
+                method = "fork" if sys.platform.startswith("linux") else "spawn"
+                pool = multiprocessing.get_context(method).Pool(
+                    processes=min(opts.workers, len(tasks)), initializer=_ignore_sigint)
+                stack.callback(pool.join)
+                stack.callback(pool.close)
+                stop = pool.terminate
+                items = pool.imap_unordered(trial_task, tasks)
+            bar = stack.enter_context(Progress(
+                TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                TimeElapsedColumn(), console=console, disable=not show))
+            job = bar.add_task(label, total=len(tasks))
             try:
-                from dask.distributed import Client
-                from dask.distributed import as_completed as completed
-            except ImportError as exc:  # pragma: no cover - dask is a dependency
-                raise InputError(f"--scheduler needs dask.distributed ({exc})") from None
-            _check_reachable(opts.scheduler)
-            try:
-                client = stack.enter_context(Client(opts.scheduler, timeout="10s"))
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise InputError(f"cannot reach the Dask scheduler at {opts.scheduler} ({exc})") from None
-            futures = completed([client.submit(trial_task, t, pure=False) for t in tasks])
-        elif opts.workers <= 1 or len(tasks) == 1:
-            futures = None
-        else:
-            from concurrent.futures import ProcessPoolExecutor
-            from concurrent.futures import as_completed as completed
-
-            # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
-            # Every worker is forked while submitting, before the progress bar's thread starts.
-            method = "fork" if sys.platform.startswith("linux") else "spawn"
-            pool = stack.enter_context(ProcessPoolExecutor(
-                max_workers=min(opts.workers, len(tasks)),
-                mp_context=multiprocessing.get_context(method)))
-            futures = completed([pool.submit(trial_task, t) for t in tasks])
-        bar = stack.enter_context(Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TimeElapsedColumn(), console=console, disable=not show))
-        job = bar.add_task(label, total=len(tasks))
-        for item in (tasks if futures is None else futures):
-            results.append(trial_task(item) if futures is None else item.result())
-            bar.advance(job)
+                for res in items:
+                    results.append(res)
+                    bar.advance(job)
+            except KeyboardInterrupt:
+                # a second or third Ctrl-C must not break the clean-up into a traceback
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                if stop is not None:
+                    stop()
+                raise StudyInterrupted(len(results), len(tasks)) from None
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return results
 
 
@@ -252,7 +287,16 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     timing.trials_run += len(todo)
     t0 = time.perf_counter()
     label = "trials (twin + biomechanics)" if cohort else "trials (biomechanics)"
-    for res in _run_tasks(todo, opts, label):
+    try:
+        finished = _run_tasks(todo, opts, label)
+    except StudyInterrupted as exc:
+        # count what is on disk: a worker may have saved a trial the parent had not yet seen
+        saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
+        exc.args = (f"{len(done) + saved} of {len(tasks)} trials are finished and saved in "
+                    f"{out / 'cache'} ({len(done)} from an earlier run); run the same command "
+                    "again to resume",)
+        raise
+    for res in finished:
         # what the task stored, so a fresh and a resumed study see the very same values
         stored = L.read_json(_cache_path(out, res["participant"], res["condition"]))
         done[(res["participant"], res["condition"])] = stored

@@ -1,0 +1,82 @@
+"""Ctrl-C in `hipexo study` and `hipexo tune`, for real: a subprocess in its own process group
+gets SIGINT on the whole group (what a terminal does), after some work is on disk.
+
+Must hold: exit within 2 s, exit code 130, one clean line (no traceback), finished work kept,
+and the next run resumes (the finished work is not redone).
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+STOP_WITHIN_S = 2.0
+
+
+def _start(args: list[str]) -> subprocess.Popen:
+    env = dict(os.environ, COLUMNS="200")
+    return subprocess.Popen([sys.executable, "-m", "hipexo", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
+
+
+def _wait_for_files(proc: subprocess.Popen, folder: Path, pattern: str, n: int, timeout_s: float):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        if len(list(folder.glob(pattern))) >= n:
+            return
+        if proc.poll() is not None:
+            pytest.fail(f"finished before the interrupt: {proc.communicate()}")
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    pytest.fail(f"no {n} files {pattern} after {timeout_s} s")
+
+
+def _interrupt(proc: subprocess.Popen) -> tuple[int, str, str, float]:
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
+        pytest.fail(f"still running 10 s after Ctrl-C; stderr: {err[-2000:]}")
+    return proc.returncode, out, err, time.monotonic() - t0
+
+
+def _no_survivors(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
+    out = tmp_path / "study"
+    args = ["study", "--participants", "2", "--time-scale", "0.1", "--out", str(out)]
+    proc = _start(args)
+    _wait_for_files(proc, out / "cache", "*.json", 2, 120)
+    rc, _, err, took = _interrupt(proc)
+    assert took < STOP_WITHIN_S, f"took {took:.2f} s to stop"
+    assert rc == 130
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    first = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
+    assert len(first) >= 2
+    line = [x for x in err.splitlines() if "interrupted" in x]
+    assert len(line) == 1 and f"{len(first)} of 24 trials are finished" in line[0], err
+    assert "run the same command again to resume" in line[0]
+    time.sleep(0.5)
+    assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
+    # the rerun takes the finished trials from the cache (they are not rewritten) and runs on
+    proc = _start(args)
+    _wait_for_files(proc, out / "cache", "*.json", len(first) + 2, 120)
+    rc, _, err, took = _interrupt(proc)
+    assert rc == 130 and took < STOP_WITHIN_S and "Traceback" not in err
+    assert f"({len(first)} from an earlier run)" in err
+    again = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
+    assert {k: again[k] for k in first} == first
+    assert len(again) >= len(first) + 2
