@@ -5,6 +5,7 @@ Must hold: exit within 2 s, exit code 130, one clean line (no traceback), finish
 and the next run resumes (the finished work is not redone).
 """
 
+import json
 import os
 import signal
 import subprocess
@@ -48,11 +49,15 @@ def _interrupt(proc: subprocess.Popen) -> tuple[int, str, str, float]:
 
 
 def _no_survivors(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return True
-    return False
+    """No live (non-zombie) process left in the group; zombies wait for the container's init."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            return False
+    return True
 
 
 def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
@@ -68,7 +73,7 @@ def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
     assert len(first) >= 2
     line = [x for x in err.splitlines() if "interrupted" in x]
     assert len(line) == 1 and f"{len(first)} of 24 trials are finished" in line[0], err
-    assert "run the same command again to resume" in line[0]
+    assert f"to resume, run the same command with --out {out}" in line[0]
     time.sleep(0.5)
     assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
     # the rerun takes the finished trials from the cache (they are not rewritten) and runs on
@@ -80,3 +85,31 @@ def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
     again = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
     assert {k: again[k] for k in first} == first
     assert len(again) >= len(first) + 2
+
+
+def test_tune_stops_at_once_keeps_points_and_resumes(tmp_path):
+    out = tmp_path / "tune"
+    args = ["tune", "--duration", "30", "--seeds", "1", "--out", str(out)]
+    proc = _start(args)
+    _wait_for_files(proc, out / "cache", "*.json", 3, 120)
+    rc, _, err, took = _interrupt(proc)
+    assert took < STOP_WITHIN_S, f"took {took:.2f} s to stop"
+    assert rc == 130 and "Traceback" not in err and "KeyboardInterrupt" not in err
+    first = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
+    line = [x for x in err.splitlines() if "interrupted" in x]
+    assert len(line) == 1 and f"{len(first)} tuning points are finished" in line[0], err
+    assert f"--out {out}" in line[0]
+    time.sleep(0.5)
+    assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
+    # the rerun finishes; the stored points are taken, not simulated again (nor rewritten)
+    done = subprocess.run([sys.executable, "-m", "hipexo", *args, "--json"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    again = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
+    assert {k: again[k] for k in first} == first
+    # only the points not on disk were simulated (a setting repeated in the next sweep, its
+    # best value, is a cache hit too)
+    total = sum(len(s["values"]) for s in summary["sweeps"])
+    assert summary["points_run"] == len(again) - len(first)
+    assert summary["points_cached"] == total - summary["points_run"] >= len(first)

@@ -27,22 +27,37 @@ def tune(
     from hipexo.commands.configs import configs_from
     from hipexo.errors import InputError
     from hipexo.tuning.figure import plot_sweeps
+    from hipexo.tuning.resume import ResumablePool
     from hipexo.tuning.sweep import run_tuning
 
     if duration < 30.0 or seeds < 1 or workers < 1:
         raise InputError("--duration must be >= 30 s, --seeds and --workers >= 1")
     _, base_c, base_t = configs_from(config, magnitude=magnitude, end_timing=end_timing, mass=mass)
     folder = out_dir("tune", out)
-    with Progress(transient=True, disable=as_json) as bar:
-        task = bar.add_task("tuning sweeps", total=None)
-        result = run_tuning(base_c, base_t, duration_s=duration, seeds=tuple(range(seeds)),
-                            workers=workers,
-                            progress=lambda done, total: bar.update(task, completed=done, total=total))
+    # every finished point is kept in OUT/cache: Ctrl-C stops at once, a rerun resumes
+    pool = ResumablePool(folder / "cache", workers)
+    try:
+        with Progress(transient=True, disable=as_json) as bar:
+            task = bar.add_task("tuning sweeps", total=None)
+            result = run_tuning(base_c, base_t, duration_s=duration, seeds=tuple(range(seeds)),
+                                pool=pool,
+                                progress=lambda done, total: bar.update(task, completed=done, total=total))
+    except KeyboardInterrupt:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # further Ctrl-C must not break the clean-up
+        pool.terminate()
+        raise KeyboardInterrupt(
+            f"{pool.stored()} tuning points are finished and saved in {folder / 'cache'} "
+            f"({pool.cached} from an earlier run); to resume, run the same command with "
+            f"--out {folder}") from None
+    pool.close()
     table = pd.DataFrame(result.points)
     table.insert(0, "simulated", True)
     table.to_csv(folder / "tuning_points.csv", index=False)
     plot_sweeps(result.sweeps, folder / "tuning.png")
     summary = {"sweeps": result.sweeps, "best": result.best, "simulated": True,
+               "points_run": pool.run, "points_cached": pool.cached,
                "points_csv": folder / "tuning_points.csv", "figure": folder / "tuning.png"}
     if not as_json:  # one line per sweep: its choice and the metrics there
         human = {}
@@ -52,5 +67,6 @@ def tune(
                 f"{s['best_value']:g} of {s['values'][0]:g}-{s['values'][-1]:g}: within-stride "
                 f"{s['within_stride_rmse_nm'][i]:.3f} Nm, between-stride "
                 f"{s['between_stride_rmse_nm'][i]:.4f} Nm, oscillation {s['oscillation_level'][i]:.4f} Nm^2 s")
-        summary = human | {k: summary[k] for k in ("best", "simulated", "points_csv", "figure")}
+        summary = human | {k: summary[k] for k in ("best", "simulated", "points_run", "points_cached",
+                                                   "points_csv", "figure")}
     emit(summary, as_json, "hipexo tune (SIMULATED)")

@@ -293,8 +293,8 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
         # count what is on disk: a worker may have saved a trial the parent had not yet seen
         saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
         exc.args = (f"{len(done) + saved} of {len(tasks)} trials are finished and saved in "
-                    f"{out / 'cache'} ({len(done)} from an earlier run); run the same command "
-                    "again to resume",)
+                    f"{out / 'cache'} ({len(done)} from an earlier run); to resume, run the "
+                    f"same command with --out {out}",)
         raise
     for res in finished:
         # what the task stored, so a fresh and a resumed study see the very same values
