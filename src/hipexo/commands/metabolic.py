@@ -65,6 +65,7 @@ def metabolic(
     except InputError as exc:  # name the file the problem belongs to
         raise InputError(f"{file}: {exc}") from None
     simulated = bool(breaths.attrs.get("simulated"))
+    warnings = short_trial_warnings(est, method)
     result = {
         "file": str(file),
         "format": breaths.attrs.get("format"),
@@ -83,6 +84,7 @@ def metabolic(
         "rer_flagged_windows": est.rer_flagged,
         "dropped_rows": int(breaths.attrs.get("dropped_rows", 0)),
         "simulated": simulated,
+        "warnings": warnings,
     }
     if method == "exp":
         result["initial_w"] = est.steady.y0
@@ -105,7 +107,25 @@ def metabolic(
         result["label"] = SIMULATED_LABEL
     folder = out_dir("metabolic", out)
     result["plot"] = _plot(folder / "metabolic.png", breaths, est, body_mass, simulated, file)
+    for w in warnings:  # stderr too: a --json reader and a terminal user both see it
+        typer.echo(f"hipexo metabolic: warning: {w}", err=True)
     emit(result, as_json, title=f"hipexo metabolic: {file}")
+
+
+def short_trial_warnings(est, method: str) -> list[str]:
+    """Warnings when the trial is too short or has too few breaths for the estimator."""
+    from hipexo.config.defaults import SHORT_TRIAL_MIN_BREATHS, SHORT_TRIAL_TAU_MULTIPLE
+
+    s = est.steady  # (the mean method already refuses a trial shorter than its window)
+    out = []
+    if method == "exp" and s.end_s - s.t0_s < SHORT_TRIAL_TAU_MULTIPLE * s.tau_s:
+        out.append(f"the trial spans {s.end_s - s.t0_s:.0f} s after the transition, less than "
+                   f"{SHORT_TRIAL_TAU_MULTIPLE:g} tau ({SHORT_TRIAL_TAU_MULTIPLE * s.tau_s:.0f} s): "
+                   "the steady state is mostly extrapolated")
+    if est.breaths < SHORT_TRIAL_MIN_BREATHS:
+        out.append(f"only {est.breaths} breaths in the trial (fewer than {SHORT_TRIAL_MIN_BREATHS}): "
+                   "the estimate is noisy")
+    return out
 
 
 def _plot(path: Path, breaths, est, body_mass: float, simulated: bool, file: Path) -> Path:

@@ -174,3 +174,10 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- first day with a lab's own files (issue 13) [choice, docs/metabolics.md, docs/your-data.md]
+# An exponential asymptote from a trial shorter than 2 tau (84 s at tau 42 s) is mostly
+# extrapolation (less than 86 % of the change observed; a 2-min condition is 2.9 tau); fewer
+# than ~20 breaths leave a noisy fit. Below either the estimate is still given, with a warning.
+SHORT_TRIAL_TAU_MULTIPLE = 2.0
+SHORT_TRIAL_MIN_BREATHS = 20

@@ -97,7 +97,11 @@ def _grid_from_text(path: Path, src: str) -> tuple[list[list], list[int], list[s
             rows = [list(r) for r in csv.reader(body, delimiter=delim)]
             if _find_header(rows) is not None:
                 return rows, [n for n, _ in numbered], comments, delim
-        return [list(r) for r in csv.reader(body)], [n for n, _ in numbered], comments, ","
+        # no known header with any separator: split by the one that gives the first line the
+        # most cells, so the error names the real columns (not one "time;vo2;..." cell)
+        first = next((ln for ln in body if ln.strip()), "")
+        delim = max((",", ";", "\t"), key=first.count)
+        return [list(r) for r in csv.reader(body, delimiter=delim)], [n for n, _ in numbered], comments, delim
     except csv.Error as exc:
         raise InputError(f"{src}: not a readable text table ({exc})") from None
 
@@ -369,7 +373,9 @@ def read_gas_file(path: str | Path) -> pd.DataFrame:
     if h is None:
         names = {_name(c) for row in grid for c in row}
         if any(n.startswith(("vo2", "v'o2")) for n in names):
-            raise InputError(f"{src}: no time column (expected time_s, time_min or Cosmed 't')")
+            odd = sorted(n for n in names if n.startswith("time"))
+            hint = f"; {odd[0]!r} does not name its unit" if odd else ""
+            raise InputError(f"{src}: no time column (expected time_s, time_min or Cosmed 't'{hint})")
         raise InputError(f"{src}: no VO2 column; not a breath-by-breath file this reader knows")
     header_names = [_name(c) for c in grid[h]]
     if any(n in _GENERIC_TIME or _GENERIC_GAS.match(n) for n in header_names):
