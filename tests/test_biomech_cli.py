@@ -135,6 +135,8 @@ def _bad(tmp_path):
     (tmp_path / "garbage.c3d").write_bytes(b"\x00\x01garbage" * 100)
     (tmp_path / "bad.xml").write_text("<ExternalLoads><objects>")
     (tmp_path / "noend.sto").write_text("version=1\ntime\thip_flexion_r_moment\n0\t1\n")
+    plates = write_table(tmp_path / "plates.mot", ["time"] + [f"FP{k}_v{a}" for k in (1, 2) for a in "xyz"],
+                         np.column_stack([T_S, F_R, F_L]))  # plate numbers only: ambiguous
     return {
         "missing columns": base[:3] + ["--right", "X_v", "--left", "L_v"],
         "missing moment column": base + ["--moments", str(grf)],
@@ -148,7 +150,7 @@ def _bad(tmp_path):
         "no such file": ["biomech", "--grf", str(tmp_path / "none.mot"), "--right", "a", "--left", "b"],
         "bad mass": base + ["--mass", "-3"],
         "nan belt speed": base + ["--belt-speed", "nan"],
-        "no leg assignment": base[:3],
+        "no leg assignment": ["biomech", "--grf", str(plates)],
     }
 
 

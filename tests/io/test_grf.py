@@ -58,7 +58,6 @@ def test_hipexo_log_gives_vertical_and_keeps_other_signals(tmp_path):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({}, "say which columns"),
         ({"right": "nope_v", "left": "1_ground_force_v"}, "no column 'nope_vx'"),
         ({"right": "ground_force_v", "left": "ground_force_v"}, "both legs"),
     ],

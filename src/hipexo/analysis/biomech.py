@@ -79,7 +79,12 @@ class TrialResult:
         """Mean over kept strides of burst work / stride time / mass, W/kg."""
         r = self.legs[leg]
         k = r.kept
-        return {b: float(np.nanmean(r.burst_work_j[b][k] / r.stride_time_s[k])) / self.mass_kg for b in BURSTS}
+        out = {}
+        for b in BURSTS:
+            rate = r.burst_work_j[b][k] / r.stride_time_s[k]
+            rate = rate[np.isfinite(rate)]  # missing bursts (not separable) left out
+            out[b] = float(rate.mean()) / self.mass_kg if rate.size else float("nan")
+        return out
 
     def hip_bio_moment_mean_nm_per_kg(self, leg: str) -> float | None:
         """Mean over kept strides of each stride's mean positive (extension) biological moment."""
@@ -87,6 +92,20 @@ class TrialResult:
         if "hip_bio_moment_nm" not in r.curves:
             return None
         return float(np.mean(mean_positive(r.curves["hip_bio_moment_nm"][r.kept]))) / self.mass_kg
+
+    @property
+    def has_hip_power(self) -> bool:
+        return all("hip_bio_power_w" in self.legs[leg].curves for leg in LEGS)
+
+    def hip_power_mean_w_per_kg(self, leg: str) -> dict[str, float] | None:
+        """Hip joint power over kept strides, W/kg: its mean (net work rate) and the mean of its
+        positive and negative parts (positive / negative work rates)."""
+        r = self.legs[leg]
+        if "hip_bio_power_w" not in r.curves:
+            return None
+        p = r.curves["hip_bio_power_w"][r.kept] / self.mass_kg
+        return {"net": float(p.mean()), "positive": float(np.clip(p, 0, None).mean()),
+                "negative": float(np.clip(p, None, 0).mean())}
 
     def summary(self) -> dict:
         """The JSON summary of ``hipexo biomech`` (per-leg dicts keyed "r"/"l")."""
@@ -104,11 +123,37 @@ class TrialResult:
                                               if self.has_moments else None),
             "hip_bio_moment_mean_nm_per_kg_per_leg": hip if self.has_moments else None,
             "work_rate_w_per_kg": {leg: self.work_rates_w_per_kg(leg) for leg in LEGS},
+            "toe_offs_s": {leg: legs[leg].toe_offs_s for leg in LEGS},
+            "bursts_per_stride": {leg: legs[leg].n_bursts for leg in LEGS},
+            "hip_power_mean_w_per_kg_per_leg": ({leg: self.hip_power_mean_w_per_kg(leg) for leg in LEGS}
+                                                if self.has_hip_power else None),
             "mass_kg": self.mass_kg,
             "system_mass_from_grf_kg": self.system_mass_kg,
             "sample_rate_hz": self.sample_rate_hz,
             "belt_speed_m_per_s": self.belt_speed_m_per_s,
         }
+
+
+def _leg_notes(legs: dict[str, LegResult]) -> list[str]:
+    """What a reader must know about the strides: too few for outlier removal, missing bursts."""
+    import inspect
+
+    min_strides = inspect.signature(outlier_strides).parameters["min_strides"].default
+    notes = []
+    for leg, r in legs.items():
+        side = "right" if leg == "r" else "left"
+        n = len(r.outliers)
+        if n < min_strides:
+            notes.append(f"{side} leg: {n} stride(s), fewer than {min_strides}: outlier strides "
+                         "were not looked for")
+        missing = int(np.sum(r.n_bursts[r.kept] < 4))
+        if missing:
+            notes.append(f"{side} leg: rebound and preload not separable in {missing} of "
+                         f"{int(r.kept.sum())} strides (fewer than four work bursts): missing there, "
+                         "averaged over the other strides" if missing < r.kept.sum() else
+                         f"{side} leg: rebound and preload not separable in any stride (fewer than "
+                         "four work bursts): reported as missing, not 0")
+    return notes
 
 
 def _rate(t: np.ndarray) -> float:
@@ -197,6 +242,11 @@ def analyse_trial(
                            belt_speed_m_per_s=belt_speed_m_per_s)
         p = power.p_right_w if leg == "r" else power.p_left_w
         bursts = work_bursts(t, p, hs[leg])
+        # With fewer than four bursts rebound and preload cannot be separated: missing (NaN),
+        # not a measured 0 J (work_bursts' placeholder).
+        unseparated = bursts.n_bursts < 4
+        for name in ("rebound", "preload"):
+            bursts.work_j[name] = np.where(unseparated, np.nan, bursts.work_j[name])
         # NaN outside the strides; carry the last value on so the last stride's 100 % point is
         # interpolated from real samples.
         last = np.flatnonzero(np.isfinite(p))[-1]
@@ -232,6 +282,7 @@ def analyse_trial(
     notes = []
     if not np.any([np.abs(forces[leg][:, 0]).max() > 0 for leg in LEGS]):
         notes.append("vertical GRF only: limb power is its vertical component")
+    notes += _leg_notes(legs)
     return TrialResult(legs=legs, mass_kg=norm_mass, system_mass_kg=system_mass, sample_rate_hz=fs,
                        belt_speed_m_per_s=float(belt_speed_m_per_s), has_moments=moments is not None,
                        notes=notes)

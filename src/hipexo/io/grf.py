@@ -6,9 +6,11 @@ the foot (vertical positive while standing), N.
 
 Which columns belong to which leg:
 
-- .mot/.sto: an ExternalLoads XML (force identifiers applied to ``calcn_r`` / ``calcn_l``) or
-  ``right`` / ``left`` prefixes with OpenSim's meaning (``ground_force_v`` -> columns
-  ``ground_force_vx``, ``ground_force_vy``, ``ground_force_vz``);
+- .mot/.sto: an ExternalLoads XML (force identifiers applied to ``calcn_r`` / ``calcn_l``;
+  given, or found beside the file with a ``datafile`` naming it), ``right`` / ``left``
+  prefixes with OpenSim's meaning (``ground_force_v`` -> columns ``ground_force_vx``,
+  ``ground_force_vy``, ``ground_force_vz``), or else the usual column-name conventions
+  (`hipexo.io.leg_columns`). A header line ``simulated=yes`` marks simulated data;
 - C3D: ``right`` / ``left`` = 1-based force-platform numbers (forces from ezc3d in the lab
   frame, rotated into the hipexo frame), or analog-channel prefixes
   (``prefix`` + ``x``/``y``/``z``); ``up_axis`` / ``forward_axis`` name the lab's vertical and
@@ -37,6 +39,31 @@ _TABLE_SUFFIXES = (".mot", ".sto")
 
 
 @dataclass
+class FootTracks:
+    """Mean position of each leg's foot markers in the hipexo frame (x forward, y up), m."""
+
+    t_s: np.ndarray
+    xyz_m: dict[str, np.ndarray]  # leg -> (n, 3), NaN where occluded
+    labels: dict[str, list[str]]
+
+
+def foot_tracks(t_s, labels: list[str], xyz_m: np.ndarray) -> FootTracks | None:
+    """The feet from markers already in the hipexo frame (m); None without both feet."""
+    from hipexo.io.leg_columns import foot_markers
+
+    idx = foot_markers(labels)
+    if not (idx["r"] and idx["l"]):
+        return None
+    import warnings
+
+    with warnings.catch_warnings():  # frames where every foot marker is occluded stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        xyz = {leg: np.nanmean(xyz_m[:, idx[leg], :], axis=1) for leg in LEGS}
+    return FootTracks(t_s=np.asarray(t_s, dtype=float), xyz_m=xyz,
+                      labels={leg: [labels[i] for i in idx[leg]] for leg in LEGS})
+
+
+@dataclass
 class GrfTrial:
     """GRF of one trial: `force_n[leg]` is (n, 3) in the hipexo frame, on the common `t_s`."""
 
@@ -48,6 +75,7 @@ class GrfTrial:
     path: Path | None = None
     signals: dict[str, np.ndarray] = field(default_factory=dict)  # other log signals
     notes: list[str] = field(default_factory=list)
+    feet: FootTracks | None = None  # foot markers, when the file has them (C3D)
 
     @property
     def sample_rate_hz(self) -> float:
@@ -79,17 +107,38 @@ def _check_finite(force: np.ndarray, leg: str, where: object) -> None:
         raise InputError(f"{where}: {int(bad.any(axis=1).sum())} samples of the {side}-leg GRF are NaN or infinite")
 
 
+def _neighbour_external_loads(path: Path) -> Path | None:
+    """An ExternalLoads XML beside `path` whose ``datafile`` names it (OpenSim's layout)."""
+    from hipexo.io.external_loads import read_external_loads
+
+    for xml in sorted(path.parent.glob("*.xml")):
+        try:
+            spec = read_external_loads(xml)
+        except InputError:
+            continue  # not an ExternalLoads file (a setup file, a model)
+        if spec.datafile and Path(spec.datafile.replace("\\", "/")).name == path.name:
+            return xml
+    return None
+
+
 def _from_table(path: Path, external_loads, right, left) -> GrfTrial:
     from hipexo.io.external_loads import read_external_loads
+    from hipexo.io.leg_columns import detect_leg_prefixes
     from hipexo.io.opensim_files import read_table
 
     table = read_table(path)
+    notes: list[str] = []
+    if external_loads is None and not (right and left):
+        external_loads = _neighbour_external_loads(path)
+        if external_loads is not None:
+            notes.append(f"leg columns from {external_loads.name} (ExternalLoads beside the GRF file)")
     if external_loads is not None:
         prefixes = read_external_loads(external_loads).leg_force_identifiers()
     elif right and left:
         prefixes = {"r": [right], "l": [left]}
     else:
-        raise InputError(f"{path}: say which columns are which leg (--external-loads or --right and --left)")
+        prefixes, found = detect_leg_prefixes(table.columns[1:], path)
+        notes += found
     if set(prefixes["r"]) & set(prefixes["l"]):
         raise InputError(f"{path}: the same force columns are assigned to both legs")
     t = check_time(table.time_s, path)
@@ -100,7 +149,9 @@ def _from_table(path: Path, external_loads, right, left) -> GrfTrial:
             total += np.column_stack([table.column(prefix + axis) for axis in "xyz"])
         _check_finite(total, leg, path)
         forces[leg] = total
-    return GrfTrial(t_s=t, force_n=forces, source="opensim", path=path)
+    simulated = str(table.header.get("simulated", "")).strip().lower() in ("yes", "true", "1")
+    return GrfTrial(t_s=t, force_n=forces, source="opensim", path=path, simulated=simulated,
+                    notes=notes)
 
 
 def _axis(spec: str) -> np.ndarray:
@@ -136,18 +187,37 @@ def _c3d_leg(data, spec: str, up_axis: str, forward_axis: str, path: Path) -> np
 
 def _from_c3d(path: Path, external_loads, right, left, up_axis: str, forward_axis: str) -> GrfTrial:
     from hipexo.io.c3d import read_c3d
+    from hipexo.io.leg_columns import assign_platforms
 
     if external_loads is not None:
         raise InputError(f"{path}: ExternalLoads names .mot columns; for a C3D give --right/--left platform numbers")
-    if not (right and left):
-        raise InputError(f"{path}: say which force platform is which leg (--right N --left N)")
-    if right == left:
+    if (right is None) != (left is None):
+        raise InputError(f"{path}: give both --right and --left platform numbers, or neither")
+    if right is not None and right == left:
         raise InputError(f"{path}: the same force platform is assigned to both legs")
     data = read_c3d(path)
     if data.analogs.size == 0 or data.analog_rate_hz <= 0:
         raise InputError(f"{path}: the C3D file holds no analog data")
     t = check_time(data.analog_time_s, path)
-    forces, notes = {}, []
+    feet = None
+    if data.markers.size and data.point_rate_hz > 0:
+        n, m, _ = data.markers.shape
+        scale = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}.get(data.marker_units.lower(), 1e-3)
+        xyz = lab_to_hipexo(data.markers.reshape(-1, 3), up_axis, forward_axis).reshape(n, m, 3) * scale
+        xyz[np.all(xyz == 0, axis=2)] = np.nan  # C3D writers store occluded markers as 0, 0, 0
+        feet = foot_tracks(data.marker_time_s, data.marker_labels, xyz)
+    notes = []
+    if right is None:
+        if feet is None or len(data.platform_forces) != 2:
+            what = ("no foot markers (RHEE/LHEE, RTOE/LTOE ...) to tell them apart" if feet is None
+                    else f"{len(data.platform_forces)} force platforms")
+            raise InputError(f"{path}: {what}; say which force platform is which leg (--right N --left N)")
+        vertical = [lab_to_hipexo(f, up_axis, forward_axis)[:, 1] for f in data.platform_forces]
+        vertical = [v if v.mean() >= 0 else -v for v in vertical]
+        plates, notes = assign_platforms(t, vertical, feet.t_s, {k: v[:, 1] for k, v in feet.xyz_m.items()},
+                                         path)
+        right, left = str(plates["r"] + 1), str(plates["l"] + 1)
+    forces = {}
     for leg, spec in (("r", str(right)), ("l", str(left))):
         f = _c3d_leg(data, spec, up_axis, forward_axis, path)
         _check_finite(f, leg, path)
@@ -155,7 +225,7 @@ def _from_c3d(path: Path, external_loads, right, left, up_axis: str, forward_axi
             f = -f
             notes.append(f"{leg}: force on the plate negated to the reaction on the foot")
         forces[leg] = f
-    return GrfTrial(t_s=t, force_n=forces, source="c3d", path=path, notes=notes)
+    return GrfTrial(t_s=t, force_n=forces, source="c3d", path=path, notes=notes, feet=feet)
 
 
 def _from_log(path: Path) -> GrfTrial:
