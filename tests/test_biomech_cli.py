@@ -70,6 +70,7 @@ def test_mot_external_loads_moments_and_exo_force(tmp_path, capsys):
     grf, loads, moments, exo = _files(tmp_path)
     code, out, err = _run(["biomech", "--grf", str(grf), "--external-loads", str(loads), "--moments", str(moments),
                            "--exo-force", str(exo), "--belt-speed", str(g.V0), "--cutoff", "100",
+                           "--exo-mass", "0",  # the synthetic walker's plates carry no exo mass
                            "--json", "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
     res = json.loads(out)

@@ -95,7 +95,7 @@ def foot_markers(labels: list[str]) -> dict[str, list[int]]:
     return out
 
 
-def assign_platforms(t_force_s, vertical_n: list, t_markers_s, foot_height: dict[str, "object"],
+def assign_platforms(t_force_s, vertical_n: list, t_markers_s, foot_height: dict,
                      where: object) -> tuple[dict[str, int], list[str]]:
     """({"r": k, "l": k} 0-based platform numbers, notes) for a two-platform recording.
 
@@ -123,6 +123,6 @@ def assign_platforms(t_force_s, vertical_n: list, t_markers_s, foot_height: dict
     if not np.isfinite(straight - crossed) or abs(straight - crossed) < PLATFORM_MARGIN:
         raise InputError(f"{where}: the foot markers do not tell which force platform is which "
                          "leg; give --right N --left N (platform numbers 1, 2)")
-    r, l = (0, 1) if straight > crossed else (1, 0)
-    return {"r": r, "l": l}, [f"force platforms from the foot markers: right = platform {r + 1}, "
-                              f"left = platform {l + 1}"]
+    right, left = (0, 1) if straight > crossed else (1, 0)
+    return {"r": right, "l": left}, [f"force platforms from the foot markers: right = platform "
+                                     f"{right + 1}, left = platform {left + 1}"]
