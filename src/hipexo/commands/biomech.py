@@ -191,7 +191,10 @@ def biomech(
     # as in the study (participants' body mass), so the exo's mass comes off the GRF mass
     worn = exo_series is not None and not no_exo
     extra = 0.0 if no_exo else (exo_mass if exo_mass is not None else (EXO_MASS_KG if worn else 0.0))
-    if mass is None:
+    study_mass = _study_mass(grf) if mass is None else None
+    if study_mass is not None:  # the study's own mass: its numbers and these agree
+        result.mass_kg, mass_source = study_mass
+    elif mass is None:
         result.mass_kg = result.system_mass_kg - extra
         if not result.mass_kg > 0:
             raise InputError(f"body mass from the GRF ({result.system_mass_kg:.1f} kg) minus --exo-mass "
@@ -271,13 +274,39 @@ def _belt_speed(given: float | None, trial, markers: Path | None, grf: Path) -> 
         except InputError as exc:
             raise InputError(f"{markers or grf}: {exc}") from None
         return round(speed, 3), source
-    for up in (grf.resolve().parent.parent.parent, grf.resolve().parent.parent):
-        study = up / "study.json"
-        if study.exists():
-            try:
-                info = json.loads(study.read_text())
-            except (OSError, ValueError):
-                continue
-            if isinstance(info, dict) and "belt_speed_m_per_s" in info:
-                return float(info["belt_speed_m_per_s"]), f"{study}"
+    root = _study_root(grf)
+    if root is not None:
+        info = json.loads((root / "study.json").read_text())
+        if "belt_speed_m_per_s" in info:
+            return float(info["belt_speed_m_per_s"]), str(root / "study.json")
     return 0.0, "none given: lab frame"
+
+
+def _study_root(grf: Path) -> Path | None:
+    """The study folder (study.json) when `grf` is ROOT/participant/condition/<file>."""
+    import json
+
+    root = grf.resolve().parent.parent.parent
+    try:
+        info = json.loads((root / "study.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return root if isinstance(info, dict) else None
+
+
+def _study_mass(grf: Path) -> tuple[float, str] | None:
+    """(body mass kg, source) from the study's participants.csv, as `hipexo study` uses it."""
+    import csv
+
+    root = _study_root(grf)
+    if root is None or not (root / "participants.csv").exists():
+        return None
+    participant = grf.resolve().parent.parent.name
+    with (root / "participants.csv").open(newline="") as f:
+        for row in csv.DictReader(f):
+            if row.get("participant") == participant:
+                try:
+                    return float(row["body_mass_kg"]), f"{root / 'participants.csv'} ({participant})"
+                except (KeyError, ValueError):
+                    return None
+    return None
