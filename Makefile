@@ -6,11 +6,14 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench lint setup clean
 
+# pip's own progress is shown (no --quiet): the first install takes 1-3 min.
 $(STAMP): pyproject.toml
+	@echo "hipexo: creating $(VENV) and installing hipexo with its dependencies (1-3 min the first time)"
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --progress-bar on -e '.[dev]'
 	touch $(STAMP)
+	@echo "hipexo: ready. Run commands as $(BIN)/hipexo ..., or 'source $(BIN)/activate' first (README.md)"
 
 setup: $(STAMP)
 

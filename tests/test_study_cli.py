@@ -182,3 +182,25 @@ def test_full_default_study(tmp_path, capsys):
     assert m["coefficients"]["Mag:Tim"] < 0
     assert wall < 120.0, s["timing"]
     shutil.rmtree(tmp_path / "full")
+
+
+def test_report_captions_bursts_all_paired_tests_and_a_narrow_table(virtual):
+    import re
+
+    from hipexo.study.figures import CAPTIONS
+    from hipexo.study.report import HIP_SE_NOTE, TESTED
+
+    out, s, _ = virtual
+    doc = (out / "report.html").read_text()
+    for caption in CAPTIONS.values():  # every figure with its caption
+        assert f"<figcaption>{caption}</figcaption>" in doc.replace("&#x27;", "'")
+    table = doc.split("<h2>Per condition")[1].split("</table>")[0]
+    header = re.findall(r"<th>([^<]*)</th>", table)
+    assert "collision W/kg" in header and "rebound W/kg" in header
+    assert len(header) <= 10 and '<div class="scroll">' in doc.split("<h2>Per condition")[1][:80]
+    assert "&plusmn;" in table  # mean ± SE in one cell, not a column each
+    tested = {t["variable"] for t in s["paired_tests"]}
+    assert tested == set(TESTED)  # the study tests four variables ...
+    for variable in tested:  # ... and the report shows all four
+        assert f"<h3>{TESTED[variable]}</h3>" in doc
+    assert HIP_SE_NOTE.replace("'", "&#x27;") in doc

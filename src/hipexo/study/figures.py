@@ -4,9 +4,12 @@
   stride) and the delivered (stride-averaged actual) torque, mean over participants.
 - fig5_metabolic: metabolic change vs Power-Off (%) of each condition, colour-coded at its
   end timing and magnitude, with the contour lines of the fitted mixed model.
-- fig6_biomechanics: (a) biological hip moment over the stride, low and high magnitude,
-  (b) its mean positive value vs end timing with the fitted model, (c) leg power (individual
-  limb method), (d) preload and (e) push-off work rates vs end timing with the fitted models.
+- fig6_biomechanics: (a, b) biological hip moment over the stride, low and high magnitude,
+  (c) its mean positive value vs end timing with the fitted model, (d) leg power (individual
+  limb method) at the high magnitude and the references, shaded by the work phases, (e) preload
+  and (f) push-off work rates vs end timing with the fitted models.
+
+`CAPTIONS` holds each figure's caption for the report.
 
 Titles carry "SIMULATED" when the data come from the twin.
 """
@@ -21,6 +24,27 @@ import pandas as pd
 from hipexo.study.protocol import NO_EXO, POWER_OFF, conditions_table
 
 PCT = np.linspace(0.0, 100.0, 101)
+
+#: One caption per figure (the report prints it under the image).
+CAPTIONS = {
+    "fig3_profiles": "Fig. 3. Left: the desired extension-torque profiles of the ten powered "
+                     "conditions (onset 90 %, peak 17 %, end timing 21-49 % of the stride; solid "
+                     "0.12, dashed 0.06 Nm/kg). Right: the delivered torque, the stride-averaged "
+                     "actual exoskeleton torque, mean over participants.",
+    "fig5_metabolic": "Fig. 5. Change in net metabolic rate vs Power-Off (%, mean over "
+                      "participants; number above each marker) at each condition's end timing "
+                      "(% stride) and peak magnitude (Nm/kg); lines: contours (%) of the final "
+                      "mixed model, whose formula is in the title with Mag in Nm/kg and Tim in "
+                      "% stride.",
+    "fig6_biomechanics": "Fig. 6. (a, b) Biological hip extension moment over the stride "
+                         "(Nm/kg; inverse-dynamics total minus exoskeleton torque) at 0.06 and "
+                         "0.12 Nm/kg, with Power-Off and No-Exo; (c) its mean positive value vs "
+                         "end timing with the fitted model (dotted); (d) leg power by the "
+                         "individual limb method (W/kg) at 0.12 Nm/kg, Power-Off and No-Exo, "
+                         "shaded by the Power-Off bursts (collision, rebound, preload, "
+                         "push-off); (e) preload and (f) push-off work rates vs end timing with "
+                         "the fitted models. Error bars: SE across participants.",
+}
 
 
 def _tag(simulated: bool) -> str:
@@ -42,13 +66,38 @@ def _predict(model: dict, mag: np.ndarray, tim: np.ndarray) -> np.ndarray:
     return np.asarray(y).reshape(np.shape(mag))
 
 
-def _equation(model: dict, unit: str) -> str:
+def _equation(model: dict, unit: str, with_units: bool = False) -> str:
     parts = []
     for t in model["terms"]:
         c = model["coefficients"][t]
         name = "" if t == "(Intercept)" else " " + t.replace(":", " x ").replace("Tim2", "Tim^2")
         parts.append(f"{c:+.3g}{name}")
-    return f"y ({unit}) = " + " ".join(parts)
+    text = f"y ({unit}) = " + " ".join(parts)
+    return text + ("; Mag in Nm/kg, Tim in % stride" if with_units else "")
+
+
+def _label_positions(cs, ax, points: np.ndarray) -> list[tuple[float, float]]:
+    """One label place per contour level: the point of its line farthest from every marker
+    (in axes fractions), so labels never sit on the condition markers."""
+    trans = ax.transData
+    marks = trans.transform(points) if len(points) else np.zeros((0, 2))
+    places = []
+    for segs in cs.allsegs:
+        best, best_d = None, -1.0
+        for seg in segs:
+            if len(seg) < 2:
+                continue
+            pix = trans.transform(seg)
+            d = (np.min(np.linalg.norm(pix[:, None, :] - marks[None, :, :], axis=2), axis=1)
+                 if len(marks) else np.full(len(seg), 1e9))
+            frac = ax.transAxes.inverted().transform(pix)  # keep labels off the frame's edge
+            d = np.where(np.all((frac > 0.07) & (frac < 0.93), axis=1), d, -1.0)
+            i = int(np.argmax(d))
+            if d[i] > best_d:
+                best, best_d = tuple(seg[i]), float(d[i])
+        if best is not None:
+            places.append(best)
+    return places
 
 
 def _save(fig, folder: Path, name: str) -> list[Path]:
@@ -104,8 +153,11 @@ def fig5_metabolic(folder: Path, trials: pd.DataFrame, model: dict, simulated: b
     tim, mag = np.meshgrid(np.linspace(15, 55, 81), np.linspace(0.0, 0.14, 71))
     z = _predict(model, mag, tim)
     lim = max(np.nanmax(np.abs(pts.change)), 1.0)
-    cs = ax.contour(tim, mag, z, levels=10, cmap="coolwarm_r", vmin=-lim, vmax=lim)
-    ax.clabel(cs, fmt="%.1f %%", fontsize=7)
+    cs = ax.contour(tim, mag, z, levels=10, cmap="coolwarm_r", vmin=-lim, vmax=lim, zorder=1)
+    ax.set_xlim(15, 55)
+    ax.set_ylim(0.0, 0.14)
+    ax.clabel(cs, fmt="%.1f %%", fontsize=7,
+              manual=_label_positions(cs, ax, pts[["Tim", "Mag"]].to_numpy(dtype=float)))
     sc = ax.scatter(pts.Tim, pts.Mag, c=pts.change, cmap="coolwarm_r", vmin=-lim, vmax=lim, s=160,
                     edgecolor="k", zorder=3)
     for _, r in pts.iterrows():
@@ -114,8 +166,8 @@ def fig5_metabolic(folder: Path, trials: pd.DataFrame, model: dict, simulated: b
     fig.colorbar(sc, label="change in metabolic rate vs Power-Off (%)")
     ax.set_xlabel(f"end timing ({model['predictors']}, % stride)")
     ax.set_ylabel(f"peak magnitude ({model['predictors']}, Nm/kg)")
-    ax.set_title("Fig. 5 - metabolic change; contours: " + _equation(model, "%") + _tag(simulated),
-                 fontsize=9)
+    ax.set_title("Fig. 5 - metabolic change" + _tag(simulated) + "\ncontours: "
+                 + _equation(model, "%", with_units=True), fontsize=9)
     fig.tight_layout()
     return fig, "fig5_metabolic"
 
@@ -142,6 +194,25 @@ def _vs_timing(ax, trials, column, model, unit, title):
     ax.grid(alpha=0.3)
 
 
+BURST_COLOURS = {"collision": "tab:red", "rebound": "tab:green", "preload": "tab:orange",
+                 "push_off": "tab:blue"}
+
+
+def _burst_shading(ax, mean_curves) -> None:
+    """Shade the four work phases of the Power-Off leg power (the unassisted reference)."""
+    from hipexo.analysis.limb_power import curve_bursts
+
+    try:
+        ref = mean_curves.loc[("leg_power_w_per_kg", POWER_OFF)]
+    except KeyError:
+        return
+    spans = curve_bursts(ref.index.to_numpy(dtype=float), ref.to_numpy(dtype=float)).spans
+    for burst, parts in spans.items():
+        for i, (a, b) in enumerate(parts):
+            ax.axvspan(a, b, color=BURST_COLOURS[burst], alpha=0.12, lw=0,
+                       label=burst.replace("_", "-") if i == 0 else None)
+
+
 def fig6_biomechanics(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, models: dict,
                       simulated: bool):
     import matplotlib.pyplot as plt
@@ -150,7 +221,7 @@ def fig6_biomechanics(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, 
     col = _colours(sorted(conds.end_timing_pct.dropna().unique()))
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
     mean_curves = curves.groupby(["curve", "condition", "stride_pct"]).value.mean()
-    for mag, ax in ((0.06, axes[0, 0]), (0.12, axes[0, 1])):
+    for mag, ax, letter in ((0.06, axes[0, 0], "a"), (0.12, axes[0, 1], "b")):
         for cond, c in conds.iterrows():
             if c.kind == "powered" and not np.isclose(c.magnitude_nm_per_kg, mag):
                 continue
@@ -162,30 +233,34 @@ def fig6_biomechanics(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, 
             ls = "-" if c.kind == "powered" else ("-." if cond == POWER_OFF else ":")
             ax.plot(y.index, y.values, ls, color=color, label=cond)
         ax.axhline(0, color="k", lw=0.5)
-        ax.set_title(f"(a) biological hip moment, {mag:g} Nm/kg")
+        ax.set_title(f"({letter}) biological hip moment, {mag:g} Nm/kg")
         ax.set_xlabel("stride (%)")
         ax.set_ylabel("extension moment (Nm/kg)")
         ax.legend(fontsize=6)
     _vs_timing(axes[0, 2], trials, "hip_bio_moment_mean_nm_per_kg", models.get("hip_moment"),
-               "Nm/kg", "(b) mean positive biological hip moment")
+               "Nm/kg", "(c) mean positive biological hip moment")
     ax = axes[1, 0]
+    _burst_shading(ax, mean_curves)
     for cond, c in conds.iterrows():
+        # the high magnitude and the two references: twelve curves on one axis are unreadable
+        if c.kind == "powered" and c.magnitude_nm_per_kg < 0.09:
+            continue
         try:
             y = mean_curves.loc[("leg_power_w_per_kg", cond)]
         except KeyError:
             continue
-        color = col.get(c.end_timing_pct, "grey") if c.kind == "powered" else "grey"
-        ls = "-" if c.magnitude_nm_per_kg > 0.09 else ("--" if c.kind == "powered" else ":")
-        ax.plot(y.index, y.values, ls, color=color, lw=1, label=cond)
+        color = col.get(c.end_timing_pct, "grey") if c.kind == "powered" else "k"
+        ls = "-" if c.kind == "powered" else ("-." if cond == POWER_OFF else ":")
+        ax.plot(y.index, y.values, ls, color=color, lw=1.2, label=cond)
     ax.axhline(0, color="k", lw=0.5)
-    ax.set_title("(c) leg power (individual limb method)")
+    ax.set_title("(d) leg power (individual limb method), 0.12 Nm/kg")
     ax.set_xlabel("stride (%)")
     ax.set_ylabel("power (W/kg)")
     ax.legend(fontsize=6, ncol=2)
     _vs_timing(axes[1, 1], trials, "preload_w_per_kg", models.get("preload"), "W/kg",
-               "(d) preload work rate")
+               "(e) preload work rate")
     _vs_timing(axes[1, 2], trials, "push_off_w_per_kg", models.get("push_off"), "W/kg",
-               "(e) push-off work rate")
+               "(f) push-off work rate")
     fig.suptitle("Fig. 6 - biomechanics" + _tag(simulated))
     fig.tight_layout()
     return fig, "fig6_biomechanics"

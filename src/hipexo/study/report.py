@@ -26,10 +26,31 @@ td:first-child,th:first-child{text-align:left}
 .banner{background:#b00020;color:#fff;padding:.6em 1em;font-weight:bold;border-radius:4px}
 .real{background:#1b5e20}
 img{max-width:100%;border:1px solid #ddd;margin:.5em 0} .note{color:#555;font-size:.9em}
+.scroll{overflow-x:auto;max-width:100%} figure{margin:1em 0} figcaption{font-size:.9em;color:#333}
 """
+
+#: Per-condition table: (variable, column label); each cell "mean ± SE" keeps it narrow.
+CONDITION_COLUMNS = (
+    ("net_metabolic_w_per_kg", "net W/kg"), ("metabolic_change_pct", "change %"),
+    ("delivered_end_timing_pct", "end timing %"), ("delivered_magnitude_nm_per_kg", "peak Nm/kg"),
+    ("hip_bio_moment_mean_nm_per_kg", "bio hip Nm/kg"), ("collision_w_per_kg", "collision W/kg"),
+    ("rebound_w_per_kg", "rebound W/kg"), ("preload_w_per_kg", "preload W/kg"),
+    ("push_off_w_per_kg", "push-off W/kg"),
+)
+#: Titles of the paired-test tables, per tested variable.
+TESTED = {"net_metabolic_w_per_kg": "net metabolic power (W/kg)",
+          "hip_bio_moment_mean_nm_per_kg": "mean positive biological hip moment (Nm/kg)",
+          "preload_w_per_kg": "preload work rate (W/kg)", "push_off_w_per_kg": "push-off work rate (W/kg)"}
+#: Said beside a simulated study's hip-moment column (its spread is the walker's construction).
+HIP_SE_NOTE = ("Simulated walker: every virtual participant walks with the same normative "
+               "total hip moment per kg (hipexo.twin.gait_kinetics), so the biological hip "
+               "moment's small SE comes from that construction and the delivered torque, not "
+               "from a between-participant spread that was measured.")
 
 
 def _fmt(v) -> str:
+    if isinstance(v, _Raw):
+        return str(v)
     if isinstance(v, float | np.floating):
         if not np.isfinite(v):
             return ""
@@ -59,6 +80,46 @@ def _model_rows(mtab: pd.DataFrame) -> str:
     return "".join(parts)
 
 
+def _pm(mean: float, se: float) -> str:
+    if not np.isfinite(mean):
+        return ""
+    return _fmt(float(mean)) + (f" &plusmn; {_fmt(float(se))}" if np.isfinite(se) else "")
+
+
+def _condition_table(wide: pd.DataFrame, se: pd.DataFrame) -> pd.DataFrame:
+    """One row per condition, one "mean ± SE" column per variable present."""
+    cond = pd.DataFrame({"condition": wide.index})
+    for v, label in CONDITION_COLUMNS:
+        if v in wide.columns:
+            cond[label] = [_Raw(_pm(m, e)) for m, e in zip(wide[v], se[v], strict=True)]
+    return cond
+
+
+class _Raw(str):
+    """Already-escaped HTML for a table cell."""
+
+
+def _figure(path: Path) -> str:
+    from hipexo.study.figures import CAPTIONS
+
+    caption = CAPTIONS.get(Path(path).stem, Path(path).stem)
+    return f"<figure>{_img(path)}<figcaption>{html.escape(caption)}</figcaption></figure>"
+
+
+def _paired_sections(tests: pd.DataFrame) -> str:
+    """A table of paired t-tests per tested variable (all four, not only metabolic power)."""
+    if not len(tests):
+        return "<h2>Paired t-tests</h2><p>none</p>"
+    parts = ["<h2>Paired t-tests</h2>"]
+    for variable in [v for v in TESTED if v in set(tests.variable)] + sorted(
+            set(tests.variable) - set(TESTED)):
+        sub = tests[tests.variable == variable]
+        parts.append(f"<h3>{html.escape(TESTED.get(variable, variable))}</h3>")
+        parts.append(_table(sub, ["condition", "reference", "n", "mean_difference",
+                                  "percent_difference", "t", "df", "p_value"]))
+    return "".join(parts)
+
+
 def write_report(path: Path, result: dict, trials: pd.DataFrame, summary: pd.DataFrame,
                  mtab: pd.DataFrame, tests: pd.DataFrame, figures: list[Path], timing,
                  data) -> Path:
@@ -74,24 +135,17 @@ def write_report(path: Path, result: dict, trials: pd.DataFrame, summary: pd.Dat
 
     order = [c for c in conditions_table().condition if c in wide.index]
     wide, se = wide.loc[order], se.loc[order]
-    cond = pd.DataFrame({"condition": wide.index})
-    for v, label in (("net_metabolic_w_per_kg", "net W/kg"), ("metabolic_change_pct", "change %"),
-                     ("delivered_end_timing_pct", "end timing %"),
-                     ("delivered_magnitude_nm_per_kg", "peak Nm/kg"),
-                     ("hip_bio_moment_mean_nm_per_kg", "bio hip Nm/kg"),
-                     ("preload_w_per_kg", "preload W/kg"), ("push_off_w_per_kg", "push-off W/kg")):
-        if v in wide.columns:
-            cond[label] = wide[v].to_numpy()
-            cond[label + " SE"] = se[v].to_numpy()
+    cond = _condition_table(wide, se)
     best = result["best_condition"]
     m = result["model"]
-    mt = tests[tests.variable == "net_metabolic_w_per_kg"] if len(tests) else tests
     cohort = trials.groupby("participant").body_mass_kg.first()
     stages = "".join(f"<tr><td>{html.escape(k)}</td><td>{v:.2f}</td></tr>"
                      for k, v in timing.stages_s.items())
     workers = "".join(f"<tr><td>{html.escape(k)} (sum over workers)</td><td>{v:.2f}</td></tr>"
                       for k, v in timing.worker_s.items())
-    figs = "".join(f"<h3>{html.escape(p.stem)}</h3>{_img(p)}" for p in figures if p.suffix == ".png")
+    figs = "".join(_figure(p) for p in figures if p.suffix == ".png")
+    paired = _paired_sections(tests)
+    hip_note = f'<p class="note">{html.escape(HIP_SE_NOTE)}</p>' if sim else ""
     doc = f"""<!doctype html><html><head><meta charset="utf-8">
 <title>hipexo study{' (SIMULATED)' if sim else ''}</title><style>{CSS}</style></head><body>
 <h1>Hip exoskeleton evaluation study{' - SIMULATED' if sim else ''}</h1>{banner}
@@ -104,7 +158,8 @@ Standing rest 5 min, warm-up ~20 min through all conditions, three blocks of fou
 seeded random order (first and last 5 min, others 2 min), &ge; 10 min rest between blocks.
 Ten powered conditions (end timing 21-49 %, 0.06 and 0.12 Nm/kg, onset 90 %, peak 17 %),
 Power-Off and No-Exo.</p>
-<h2>Per condition (mean and SE across participants)</h2>{_table(cond)}
+<h2>Per condition (mean &plusmn; SE across participants)</h2><div class="scroll">{_table(cond)}</div>
+{hip_note}
 <h2>Metabolic cost</h2>
 <p>Best condition: <b>{html.escape(best['condition'])}</b> (delivered end timing
 {best['delivered_end_timing_pct']:.1f} &plusmn; {best['delivered_end_timing_sd_pct']:.1f} %,
@@ -117,9 +172,7 @@ peak {best['delivered_magnitude_nm_per_kg']:.3f} Nm/kg):
 dropped: {', '.join(m['dropped']) or 'none'}. Paper: -1.68 Mag x Tim, p = 9e-4.</p>
 <h2>Mixed models (final, REML; t-tests with df = {html.escape(m['df_method'])})</h2>
 {_model_rows(mtab)}
-<h2>Paired t-tests of net metabolic power</h2>
-{_table(mt, ['condition', 'reference', 'n', 'mean_difference', 'percent_difference', 't', 'df',
-             'p_value'])}
+{paired}
 <h2>Figures</h2>{figs}
 <h2>Methods</h2><p class="note">Metabolic power: Brockway; steady state = mean of the final
 2 min (5-min trials, standing rest) or the asymptote of a first-order fit with tau 42 s (2-min
