@@ -52,6 +52,8 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("study", "study", "study"),
     ("run", "run", "run"),
     ("emulate", "emulate", "emulate"),
+    ("opensim", "opensim", "opensim"),
+    ("example", "example", "example"),
 ]
 
 

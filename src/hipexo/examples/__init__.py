@@ -1,0 +1,1 @@
+"""Example files of every input hipexo reads, all SIMULATED (`hipexo example DIR`)."""
