@@ -164,7 +164,13 @@ def _study(folder: Path, seed: int) -> Path:
     """A miniature virtual study's data folder (the --data layout)."""
     import pandas as pd
 
-    from hipexo.study.runner import StudyOptions, Timing, prepare_virtual, run_trials, write_virtual_breaths
+    from hipexo.study.runner import (
+        StudyOptions,
+        Timing,
+        prepare_virtual,
+        run_trials,
+        write_virtual_breaths,
+    )
 
     opts = StudyOptions(n_participants=2, seed=seed, time_scale=0.1, progress=False)
     with tempfile.TemporaryDirectory() as tmp:
