@@ -70,6 +70,7 @@ def test_mot_external_loads_moments_and_exo_force(tmp_path, capsys):
     grf, loads, moments, exo = _files(tmp_path)
     code, out, err = _run(["biomech", "--grf", str(grf), "--external-loads", str(loads), "--moments", str(moments),
                            "--exo-force", str(exo), "--belt-speed", str(g.V0), "--cutoff", "100",
+                           "--exo-mass", "0",  # the synthetic walker's plates carry no exo mass
                            "--json", "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
     res = json.loads(out)
@@ -135,6 +136,8 @@ def _bad(tmp_path):
     (tmp_path / "garbage.c3d").write_bytes(b"\x00\x01garbage" * 100)
     (tmp_path / "bad.xml").write_text("<ExternalLoads><objects>")
     (tmp_path / "noend.sto").write_text("version=1\ntime\thip_flexion_r_moment\n0\t1\n")
+    plates = write_table(tmp_path / "plates.mot", ["time"] + [f"FP{k}_v{a}" for k in (1, 2) for a in "xyz"],
+                         np.column_stack([T_S, F_R, F_L]))  # plate numbers only: ambiguous
     return {
         "missing columns": base[:3] + ["--right", "X_v", "--left", "L_v"],
         "missing moment column": base + ["--moments", str(grf)],
@@ -148,7 +151,7 @@ def _bad(tmp_path):
         "no such file": ["biomech", "--grf", str(tmp_path / "none.mot"), "--right", "a", "--left", "b"],
         "bad mass": base + ["--mass", "-3"],
         "nan belt speed": base + ["--belt-speed", "nan"],
-        "no leg assignment": base[:3],
+        "no leg assignment": ["biomech", "--grf", str(plates)],
     }
 
 

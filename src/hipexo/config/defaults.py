@@ -221,3 +221,9 @@ PLAUSIBLE_HIP_MOMENT_NM_PER_KG = 5.0
 # |Work| of one limb-power burst per stride and kg: ~0.1-0.5 J/kg walking [Donelan 2002]
 PLAUSIBLE_WORK_PER_STRIDE_J_PER_KG = 5.0
 LBF_N = 4.4482216152605  # newtons per pound-force (exact by definition)
+# --- first day with a lab's own files (issue 13) [choice, docs/metabolics.md, docs/your-data.md]
+# An exponential asymptote from a trial shorter than 2 tau (84 s at tau 42 s) is mostly
+# extrapolation (less than 86 % of the change observed; a 2-min condition is 2.9 tau); fewer
+# than ~20 breaths leave a noisy fit. Below either the estimate is still given, with a warning.
+SHORT_TRIAL_TAU_MULTIPLE = 2.0
+SHORT_TRIAL_MIN_BREATHS = 20

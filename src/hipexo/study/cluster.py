@@ -57,11 +57,15 @@ def connect(address: str, timeout_s: float = 10.0):
     return client
 
 
-def run_on(client, fn, tasks: list[dict]) -> Iterator[dict]:
-    """`fn(task)` for every task on the cluster, results as they complete."""
+def submit(client, fn, tasks: list[dict]) -> list:
+    """`fn(task)` for every task on the cluster: the futures (cancel them to stop)."""
+    return [client.submit(fn, t, pure=False) for t in tasks]
+
+
+def completed(futures: list) -> Iterator[dict]:
+    """The futures' results as they complete, each released once taken (it is on disk)."""
     from dask.distributed import as_completed
 
-    futures = [client.submit(fn, t, pure=False) for t in tasks]
     for future in as_completed(futures):
         yield future.result()
         future.release()  # the result is on disk (cache file): drop it from the cluster

@@ -129,8 +129,30 @@ def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
         raise InputError(f"cannot reach the Dask scheduler at {address} ({exc})") from None
 
 
+def _ignore_sigint() -> None:
+    """Pool-worker initialiser: Ctrl-C in a terminal goes to the whole process group; the
+    parent alone handles it (a worker interrupted mid-trial would print its own traceback)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C while trials ran: `done` of `total` finished trials are saved in the cache."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"{done} of {total} trials finished")
+        self.done, self.total = done, total
+
+
 def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
-    """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar."""
+    """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar.
+
+    Ctrl-C: queued trials are cancelled and running ones stopped at once (their workers are
+    terminated; a trial's cache file is written last, atomically, so a stopped trial is simply
+    redone by the next run), then `StudyInterrupted` says how many finished.
+    """
+    import signal
     from contextlib import ExitStack
 
     from rich.console import Console
@@ -141,34 +163,46 @@ def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
     console = Console(stderr=True)
     show = opts.progress and console.is_terminal
     results: list[dict] = []
-    with ExitStack() as stack:
-        if opts.scheduler:
-            from hipexo.study import cluster
+    stop = None  # how to stop the running work at once on Ctrl-C
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        with ExitStack() as stack:
+            if opts.scheduler:
+                from hipexo.study import cluster
 
-            _check_reachable(opts.scheduler)
-            client = stack.enter_context(cluster.connect(opts.scheduler))
-            results_iter = cluster.run_on(client, trial_task, tasks)
-        elif opts.workers <= 1 or len(tasks) == 1:
-            results_iter = map(trial_task, tasks)
-        else:
-            from concurrent.futures import ProcessPoolExecutor
-            from concurrent.futures import as_completed as completed
-
-            # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
-            # Every worker is forked while submitting, before the progress bar's thread starts.
-            method = "fork" if sys.platform.startswith("linux") else "spawn"
-            pool = stack.enter_context(ProcessPoolExecutor(
-                max_workers=min(opts.workers, len(tasks)),
-                mp_context=multiprocessing.get_context(method)))
-            futures = [pool.submit(trial_task, t) for t in tasks]
-            results_iter = (f.result() for f in completed(futures))
-        bar = stack.enter_context(Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TimeElapsedColumn(), console=console, disable=not show))
-        job = bar.add_task(label, total=len(tasks))
-        for res in results_iter:
-            results.append(res)
-            bar.advance(job)
+                _check_reachable(opts.scheduler)
+                client = stack.enter_context(cluster.connect(opts.scheduler))
+                submitted = cluster.submit(client, trial_task, tasks)
+                stop = lambda: client.cancel(submitted)  # noqa: E731
+                items = cluster.completed(submitted)
+            elif opts.workers <= 1 or len(tasks) == 1:
+                items = (trial_task(t) for t in tasks)
+            else:
+                # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
+                # The pool forks its workers here, before the progress bar's thread starts.
+                method = "fork" if sys.platform.startswith("linux") else "spawn"
+                pool = multiprocessing.get_context(method).Pool(
+                    processes=min(opts.workers, len(tasks)), initializer=_ignore_sigint)
+                stack.callback(pool.join)
+                stack.callback(pool.close)
+                stop = pool.terminate
+                items = pool.imap_unordered(trial_task, tasks)
+            bar = stack.enter_context(Progress(
+                TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                TimeElapsedColumn(), console=console, disable=not show))
+            job = bar.add_task(label, total=len(tasks))
+            try:
+                for res in items:
+                    results.append(res)
+                    bar.advance(job)
+            except KeyboardInterrupt:
+                # a second or third Ctrl-C must not break the clean-up into a traceback
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                if stop is not None:
+                    stop()
+                raise StudyInterrupted(len(results), len(tasks)) from None
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return results
 
 
@@ -262,7 +296,16 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     timing.trials_run += len(todo)
     t0 = time.perf_counter()
     label = "trials (twin + biomechanics)" if cohort else "trials (biomechanics)"
-    for res in _run_tasks(todo, opts, label):
+    try:
+        finished = _run_tasks(todo, opts, label)
+    except StudyInterrupted as exc:
+        # count what is on disk: a worker may have saved a trial the parent had not yet seen
+        saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
+        exc.args = (f"{len(done) + saved} of {len(tasks)} trials are finished and saved in "
+                    f"{out / 'cache'} ({len(done)} from an earlier run); to resume, run the "
+                    f"same command with --out {out}",)
+        raise
+    for res in finished:
         # what the task stored, so a fresh and a resumed study see the very same values
         stored = L.read_json(_cache_path(out, res["participant"], res["condition"]))
         done[(res["participant"], res["condition"])] = stored
