@@ -174,3 +174,62 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- landscape participants (issue 10, DESIGN §13) -------------------------------------------
+# [Galle2017] Galle et al. 2017, J. NeuroEng. Rehabil. 14:35 (quadratic metabolic landscape in
+#             actuation timing around each person's optimum).
+# [Zhang2017] Zhang et al. 2017, Science 356:1280-1284 (human-in-the-loop optimisation: optimal
+#             parameters differ between people; mean reduction 24 %); bout-length error table
+#             from its data as re-analysed by [Martin & Collins].
+# [Ding2018]  Ding et al. 2018, Sci. Robot. 3:eaar5438 (hip extension HILO, -17.4 %).
+# [Poggensee2021] Poggensee & Collins 2021, Sci. Robot. 6:eabf1078 (about 109 min of assisted
+#             walking to expertise; benefit and optimal torque grow with exposure).
+#: Deliverable search box: timings in % stride, magnitude in Nm/kg. Timing: every point is a
+#: valid profile (rise >= 1 %, rise + fall <= 99 %). Magnitude: the 300 N fuse through 0.10 m
+#: allows 0.33 Nm/kg at 91.5 kg (cohort mean + 2 SD); on the calibrated twin the motor's speed
+#: limit caps the delivered peak at ~0.20 (65 kg) / 0.16 (91.5 kg) Nm/kg with the paper's
+#: sharp 27.6 %-fall profile and at ~0.28-0.32 Nm/kg with a 38 %-fall profile (measured with
+#: `python scripts/deliverable_magnitude.py`, docs/study.md) [choice, measured on the twin].
+LANDSCAPE_BOUNDS: dict[str, tuple[float, float]] = {
+    "onset_pct": (70.0, 100.0),
+    "peak_pct": (5.0, 35.0),
+    "end_pct": (35.0, 69.0),
+    "magnitude_nm_per_kg": (0.0, 0.30),
+}
+#: Population mean and between-person SD of each person's fully adapted optimum. Peak and end
+#: SD ~6-7 % and onset the widest [Zhang2017]; the draws are kept 2-4 % (0.04 Nm/kg) inside
+#: LANDSCAPE_BOUNDS (truncated normal) [choice]. Means: end and depth were chosen so the
+#: cohort's mean response on the paper's grid reproduces its plane -1.68 Mag x Tim [planted].
+LANDSCAPE_OPTIMUM_MEAN = {"onset_pct": 85.0, "peak_pct": 22.0, "end_pct": 58.0,
+                          "magnitude_nm_per_kg": 0.19}
+LANDSCAPE_OPTIMUM_SD = {"onset_pct": 10.0, "peak_pct": 6.5, "end_pct": 6.5,
+                        "magnitude_nm_per_kg": 0.04}
+LANDSCAPE_OPTIMUM_MARGIN = {"onset_pct": 2.0, "peak_pct": 2.0, "end_pct": 4.0,
+                            "magnitude_nm_per_kg": 0.04}
+#: Gaussian widths (SD, % stride) of the timing landscape, quadratic in the log near the optimum
+#: [Galle2017, choice]; per person x log-normal (CV below).
+LANDSCAPE_TIMING_WIDTH_PCT = {"onset_pct": 25.0, "peak_pct": 12.0, "end_pct": 32.0}
+LANDSCAPE_WIDTH_CV = 0.20
+#: Depth: uncapped reduction at the optimum, fully adapted, % of Power-Off; log-normal across
+#: people [planted: mean set so the grid plane comes out at -1.68; CV gives, with the
+#: intercept, a between-person SD of the change ~10-12 %, Zhang2017/paper 9.1 +- 12.5 %].
+LANDSCAPE_DEPTH_PCT = 26.0
+LANDSCAPE_DEPTH_CV = 0.35
+LANDSCAPE_INTERCEPT_SD_PCT = 7.0  # person's offset of any powered condition vs Power-Off [choice]
+LANDSCAPE_INTERCEPT_ONSET_NM_PER_KG = 0.02  # the offset fades in over the first ~0.02 Nm/kg [choice]
+#: Adaptation [Poggensee2021]: benefit = depth x (naive + (1 - naive)(1 - exp(-t / tau))),
+#: tau = 109 min / 3 (95 % of expertise after 109 min), per person x log-normal CV 0.3; the
+#: magnitude optimum grows from 0.75 x its adapted value with the same time constant [choice].
+LANDSCAPE_NAIVE_FRACTION = 0.4
+LANDSCAPE_TRAINING_TAU_S = 109.0 * 60.0 / 3.0
+LANDSCAPE_TRAINING_TAU_CV = 0.3
+LANDSCAPE_NAIVE_MAGNITUDE_FRACTION = 0.75
+#: Efficiency cap: the reduction never exceeds the delivered positive exo work (both legs) /
+#: 0.25 (MUSCLE_EFFICIENCY_POSITIVE); soft minimum with this exponent [choice].
+LANDSCAPE_CAP_SHARPNESS = 8.0
+#: The paper's best grid condition [paper §3.2] (onset and peak of the optimised profile).
+PAPER_BEST_PROFILE = {"onset_pct": 90.0, "peak_pct": 17.0, "end_pct": 44.6,
+                      "magnitude_nm_per_kg": 0.11}
+#: Published mean absolute error of the steady-state estimate vs bout length, %, from 1-s
+#: bouts of the Zhang 2017 data [Martin & Collins re-analysis, as quoted in issue 10].
+BOUT_ERROR_TABLE_PCT = {0.5: 31.0, 1.0: 10.0, 2.0: 4.5, 3.0: 2.0, 4.0: 1.0}
