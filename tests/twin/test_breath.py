@@ -14,7 +14,7 @@ from hipexo.twin.breath import (
     write_breath_csv,
 )
 
-QUIET = dict(noise_cv=0.0, rer_noise_cv=0.0, drift_cv=0.0)
+QUIET = dict(noise_cv=0.0, rer_noise_cv=0.0, drift_cv=0.0, tau_cv=0.0, fast_fraction=0.0)
 SCHEDULE = [(0.0, 300.0, 100.0), (300.0, 420.0, 250.0)]
 
 
@@ -54,13 +54,14 @@ def test_breath_intervals_mean_3s_with_jitter():
     assert df["time_s"].iloc[0] > 0.0 and df["time_s"].iloc[-1] <= 3600.0
 
 
-def test_white_noise_10pct_and_slow_drift_2pct():
+def test_white_noise_and_slow_drift_have_the_requested_sd():
     t_end, level = 5 * 3600.0, 200.0
-    noisy = simulate_breaths([(0.0, t_end, level)], 70.0, seed=2, drift_cv=0.0)
+    noisy = simulate_breaths([(0.0, t_end, level)], 70.0, seed=2, drift_cv=0.0, noise_cv=0.10)
     resid = _power(noisy) / level - 1.0
     assert resid.std() == pytest.approx(0.10, rel=0.08)
     assert abs(np.corrcoef(resid[:-1], resid[1:])[0, 1]) < 0.05  # white: no memory
-    drift = simulate_breaths([(0.0, t_end, level)], 70.0, seed=3, noise_cv=0.0, rer_noise_cv=0.0)
+    drift = simulate_breaths([(0.0, t_end, level)], 70.0, seed=3, noise_cv=0.0, rer_noise_cv=0.0,
+                             drift_cv=0.02)
     d = _power(drift) / level - 1.0
     assert d.std() == pytest.approx(0.02, rel=0.3)
     assert np.corrcoef(d[:-1], d[1:])[0, 1] > 0.97  # slow: exp(-3 s / 300 s) = 0.99

@@ -98,9 +98,9 @@ TAU_FIT_BOUNDS_S = (5.0, 300.0)  # search range when tau is fitted [choice]
 # Breath-by-breath generator for virtual participants [DESIGN §5, choice]
 BREATH_INTERVAL_S = 3.0  # mean breath interval, ~20 breaths/min walking
 BREATH_INTERVAL_CV = 0.20  # log-normal jitter of the interval
-BREATH_NOISE_CV = 0.10  # white noise per breath, fraction of the level
+BREATH_NOISE_CV = 0.04  # white noise per breath, fraction of the level [calibrated, issue 10 block]
 BREATH_RER_NOISE_CV = 0.03  # extra independent VCO2 noise (RER scatter per breath)
-BREATH_DRIFT_CV = 0.02  # slow drift (Ornstein-Uhlenbeck), SD as fraction of level
+BREATH_DRIFT_CV = 0.002  # slow drift (Ornstein-Uhlenbeck), SD as fraction of level [calibrated]
 BREATH_DRIFT_TAU_S = 300.0  # drift correlation time
 SIMULATED_RER = 0.85
 
@@ -210,6 +210,8 @@ LANDSCAPE_OPTIMUM_MARGIN = {"onset_pct": 2.0, "peak_pct": 2.0, "end_pct": 4.0,
 #: [Galle2017, choice]; per person x log-normal (CV below).
 LANDSCAPE_TIMING_WIDTH_PCT = {"onset_pct": 25.0, "peak_pct": 12.0, "end_pct": 32.0}
 LANDSCAPE_WIDTH_CV = 0.20
+#: Peak and end past the person's optimum (torque held into swing): width x this [choice].
+LANDSCAPE_LATE_WIDTH_FRACTION = 0.5
 #: Depth: uncapped reduction at the optimum, fully adapted, % of Power-Off; log-normal across
 #: people [planted: mean set so the grid plane comes out at -1.68; CV gives, with the
 #: intercept, a between-person SD of the change ~10-12 %, Zhang2017/paper 9.1 +- 12.5 %].
@@ -233,3 +235,14 @@ PAPER_BEST_PROFILE = {"onset_pct": 90.0, "peak_pct": 17.0, "end_pct": 44.6,
 #: Published mean absolute error of the steady-state estimate vs bout length, %, from 1-s
 #: bouts of the Zhang 2017 data [Martin & Collins re-analysis, as quoted in issue 10].
 BOUT_ERROR_TABLE_PCT = {0.5: 31.0, 1.0: 10.0, 2.0: 4.5, 3.0: 2.0, 4.0: 1.0}
+#: Breath realism [choice, calibrated by simulation to BOUT_ERROR_TABLE_PCT with
+#: `python scripts/bout_error_table.py` (docs/study.md)]: each transition's true time constant
+#: is log-normal around the estimator's 42 s (between-person and between-transition
+#: variability of VO2 kinetics, Selinger & Donelan 2014 report a range), with median
+#: 42 s x BREATH_TAU_MEDIAN_RATIO, plus an early fast component (below); the fixed-tau fit of
+#: short step-up bouts is then biased high, as published. The breath noise (BREATH_NOISE_CV
+#: 0.04, BREATH_DRIFT_CV 0.002 above) sets the long-bout error (1 % at 4 min).
+BREATH_TAU_CV = 0.12
+BREATH_TAU_MEDIAN_RATIO = 1.12
+BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
+BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]

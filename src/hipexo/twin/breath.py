@@ -32,10 +32,14 @@ import pandas as pd
 from hipexo.config.defaults import (
     BREATH_DRIFT_CV,
     BREATH_DRIFT_TAU_S,
+    BREATH_FAST_FRACTION,
+    BREATH_FAST_TAU_S,
     BREATH_INTERVAL_CV,
     BREATH_INTERVAL_S,
     BREATH_NOISE_CV,
     BREATH_RER_NOISE_CV,
+    BREATH_TAU_CV,
+    BREATH_TAU_MEDIAN_RATIO,
     BROCKWAY_VCO2,
     BROCKWAY_VO2,
     METABOLIC_TAU_S,
@@ -66,11 +70,17 @@ def model_power_w(
     segments: Sequence[Segment],
     t_s: np.ndarray,
     *,
-    tau_s: float = METABOLIC_TAU_S,
+    tau_s: float | np.ndarray = METABOLIC_TAU_S,
     initial_power_w: float | None = None,
+    fast_fraction: float = 0.0,
+    fast_tau_s: float = BREATH_FAST_TAU_S,
 ) -> np.ndarray:
     """Noise-free metabolic power, W, at times `t_s` for a schedule of segments.
 
+    `tau_s` is one time constant or one per segment (the kinetics towards that segment's
+    level). With `fast_fraction` f > 0 the power is the sum of two first-order responses to
+    the same levels, (1 - f) with tau and f with `fast_tau_s` (an early fast component like
+    the cardiodynamic phase of VO2 kinetics), each continuous across segments.
     `initial_power_w` is the level at the first segment's start (default: that segment's own
     level, i.e. the participant starts in steady state). Times before the first segment take
     the initial level; times in gaps or after the last segment relax to the last level.
@@ -78,15 +88,25 @@ def model_power_w(
     seg = _check_segments(segments)
     t = np.asarray(t_s, dtype=float)
     starts, levels = seg[:, 0], seg[:, 2]
-    # Power at each segment start, propagated through the previous segment (and any gap).
-    p_start = np.empty(len(seg))
-    p_start[0] = levels[0] if initial_power_w is None else float(initial_power_w)
-    for k in range(1, len(seg)):
-        elapsed = starts[k] - starts[k - 1]
-        p_start[k] = levels[k - 1] + (p_start[k - 1] - levels[k - 1]) * np.exp(-elapsed / tau_s)
+    tau = np.broadcast_to(np.asarray(tau_s, dtype=float), (len(seg),))
+    if not np.all(tau > 0) or not fast_tau_s > 0:
+        raise InputError("metabolic time constants must be positive (s)")
+    if not 0.0 <= fast_fraction < 1.0:
+        raise InputError(f"fast fraction must be in [0, 1), got {fast_fraction}")
     k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(seg) - 1)
     elapsed = np.clip(t - starts[k], 0.0, None)
-    return levels[k] + (p_start[k] - levels[k]) * np.exp(-elapsed / tau_s)
+    out = np.zeros(t.size)
+    for weight, taus in ((1.0 - fast_fraction, tau), (fast_fraction, np.full(len(seg), fast_tau_s))):
+        if weight == 0.0:
+            continue
+        # State at each segment start, propagated through the previous segment (and any gap).
+        p_start = np.empty(len(seg))
+        p_start[0] = levels[0] if initial_power_w is None else float(initial_power_w)
+        for j in range(1, len(seg)):
+            dt = starts[j] - starts[j - 1]
+            p_start[j] = levels[j - 1] + (p_start[j - 1] - levels[j - 1]) * np.exp(-dt / taus[j - 1])
+        out += weight * (levels[k] + (p_start[k] - levels[k]) * np.exp(-elapsed / taus[k]))
+    return out
 
 
 def breath_times_s(
@@ -136,6 +156,9 @@ def simulate_breaths(
     drift_cv: float = BREATH_DRIFT_CV,
     drift_tau_s: float = BREATH_DRIFT_TAU_S,
     rer: float = SIMULATED_RER,
+    tau_cv: float = BREATH_TAU_CV,
+    fast_fraction: float = BREATH_FAST_FRACTION,
+    fast_tau_s: float = BREATH_FAST_TAU_S,
 ) -> pd.DataFrame:
     """Simulated breath-by-breath recording of a schedule of (start_s, end_s, power_w).
 
@@ -150,7 +173,16 @@ def simulate_breaths(
         raise InputError(f"body mass must be positive, got {body_mass_kg} kg")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     t = breath_times_s(seg[0, 0], seg[-1, 1], rng, interval_s=interval_s, interval_cv=interval_cv)
-    power = model_power_w(seg, t, tau_s=tau_s, initial_power_w=initial_power_w)
+    # Each transition's true time constant scatters around tau_s (log-normal, median
+    # tau_s x BREATH_TAU_MEDIAN_RATIO when tau_cv > 0): the estimator's fixed 42 s is then
+    # a model mismatch, the main error of short bouts (module doc).
+    if tau_cv > 0:
+        st = np.sqrt(np.log1p(tau_cv**2))
+        taus = tau_s * BREATH_TAU_MEDIAN_RATIO * rng.lognormal(0.0, st, len(seg))
+    else:
+        taus = np.full(len(seg), float(tau_s))
+    power = model_power_w(seg, t, tau_s=taus, initial_power_w=initial_power_w,
+                          fast_fraction=fast_fraction, fast_tau_s=fast_tau_s)
     drift = _ou_drift(t, drift_cv, drift_tau_s, rng) if drift_cv > 0 else np.zeros(t.size)
     # Multiplicative noise keeps gas rates positive: log-normal with the requested SD.
     noise = np.exp(noise_cv * rng.standard_normal(t.size) - 0.5 * noise_cv**2)
@@ -171,6 +203,8 @@ def simulate_breaths(
         noise_cv=float(noise_cv),
         drift_cv=float(drift_cv),
         interval_s=float(interval_s),
+        tau_cv=float(tau_cv),
+        fast_fraction=float(fast_fraction),
     )
     return df
 

@@ -5,6 +5,7 @@ assisted walking time t, the participant's TRUE change of net metabolic power vs
 
     r(theta, t)  = A(t) S(m / m*(t)) G(theta)                     uncapped reduction, %
     G            = exp(-1/2 sum_k ((x_k - x*_k) / w_k)^2)         k = onset (circular), peak, end
+                   (for peak and end, w_k halves past the optimum: later costs sooner)
     S(x)         = 4/3 (x - x^4 / 4)                              1 at x = 1, linear for small x
     A(t)         = A_inf (a0 + (1 - a0)(1 - exp(-t / tau)))       training [Poggensee2021]
     m*(t)        = m*_inf (1 - (1 - f0) exp(-t / tau))            the magnitude optimum drifts up
@@ -205,7 +206,10 @@ class LandscapeParticipant:
             dx = x - self.optimum_inf[k]
             if k == "onset_pct":
                 dx = (dx + 50.0) % 100.0 - 50.0  # onset is circular
-            q += (dx / self.width_pct[k]) ** 2
+                q += (dx / self.width_pct[k]) ** 2
+            else:  # assistance held on past the optimum (into swing) costs sooner
+                w = self.width_pct[k] * (D.LANDSCAPE_LATE_WIDTH_FRACTION if dx > 0 else 1.0)
+                q += (dx / w) ** 2
         s = magnitude_response(m / self.magnitude_optimum(assisted_s))
         return self.depth_pct * self.training_fraction(assisted_s) * s * math.exp(-0.5 * q)
 
