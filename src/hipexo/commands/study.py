@@ -13,7 +13,8 @@ def study(
     participants: int = typer.Option(10, "--participants", help="Virtual participants."),
     seed: int = typer.Option(0, "--seed", help="Seed of the cohort, block orders and noise."),
     model: str = typer.Option(
-        "empirical", "--model", help="Metabolic response of virtual participants: empirical | joint-work."
+        "landscape", "--model",
+        help="Metabolic response of virtual participants: landscape | empirical | joint-work."
     ),
     data: Path = typer.Option(
         None, "--data", help="Analyse a recorded study folder (layout in docs/study.md) instead."

@@ -46,7 +46,7 @@ class StudyOptions:
 
     n_participants: int = COHORT_N
     seed: int = 0
-    model: str = "empirical"
+    model: str = "landscape"
     time_scale: float = 1.0  # 1 = the paper's protocol; < 1 only for quick tests
     workers: int = STUDY_WORKERS
     scheduler: str | None = None
@@ -184,7 +184,7 @@ def prepare_virtual(out: Path, opts: StudyOptions):
     from hipexo.twin.participants import MODELS, make_cohort
 
     if opts.model not in MODELS:
-        raise InputError(f"unknown model {opts.model!r}; choose {' or '.join(MODELS)}")
+        raise InputError(f"unknown model {opts.model!r}; choose {', '.join(MODELS)}")
     root = out / "data"
     root.mkdir(parents=True, exist_ok=True)
     info = {"format": L.FORMAT, "format_version": L.FORMAT_VERSION, "simulated": True,

@@ -156,15 +156,91 @@ def session_breaths(
     the breath interval and the drift's correlation time shrink with the durations, so each
     trial holds as many breaths and reaches steady state as far as in the real protocol.
     """
-    from hipexo.config.defaults import BREATH_DRIFT_TAU_S, BREATH_INTERVAL_S, METABOLIC_TAU_S
+    from hipexo.config.defaults import (
+        BREATH_DRIFT_TAU_S,
+        BREATH_FAST_TAU_S,
+        BREATH_INTERVAL_S,
+        METABOLIC_TAU_S,
+    )
     from hipexo.twin.breath import simulate_breaths, write_breath_csv
 
     rest_w = gross_w(p, 0.0)
+    if model == "landscape":
+        segments, levels = _landscape_levels(p, schedule, infos, seed, time_scale)
+    else:
+        segments, levels = _stateless_levels(p, schedule, infos, model, seed)
+    df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
+                          initial_power_w=rest_w, tau_s=METABOLIC_TAU_S * time_scale,
+                          interval_s=BREATH_INTERVAL_S * time_scale,
+                          drift_tau_s=BREATH_DRIFT_TAU_S * time_scale,
+                          fast_tau_s=BREATH_FAST_TAU_S * time_scale)
+    for _, row in schedule[schedule.measured].iterrows():
+        name = REST if row.phase == "standing_rest" else row.condition
+        sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
+        part = df[sel].copy()
+        part.attrs = dict(df.attrs)
+        write_breath_csv(part, L.trial_dir(root, p.participant, name) / L.BREATH_FILE)
+    return levels
+
+
+def delivered_profile(info: dict | None, row) -> dict | None:
+    """The profile a landscape participant responds to: the twin's delivered end timing and
+    peak (from trial.json) with the commanded onset and peak timing; None for the references.
+    Without a trial.json (the warm-up is not simulated on the twin) the commanded profile."""
+    if row.kind != "powered":
+        return None
+    prof = {"onset_pct": float(row.onset_pct), "peak_pct": float(row.peak_pct),
+            "end_pct": float(row.end_timing_pct), "magnitude_nm_per_kg": float(row.magnitude_nm_per_kg)}
+    if info is not None:
+        prof["end_pct"] = float(info["twin"]["delivered_end_timing_pct"])
+        prof["magnitude_nm_per_kg"] = float(info["twin"]["delivered_magnitude_nm_per_kg"])
+    return prof
+
+
+def _landscape_levels(p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict],
+                      seed: int, time_scale: float) -> tuple[list, dict[str, float]]:
+    """Gross levels of every segment for a landscape participant, walking its training state
+    through the session in order (warm-up and blocks; rests do not train). Each trial's
+    steady state is the participant's response at the trial's mid-point state, plus the
+    trial-to-trial noise. Durations are divided by `time_scale`: a miniature study trains its
+    participants as much as the real one."""
+    from hipexo.config.defaults import TRIAL_NOISE_SD_PCT
+    from hipexo.twin.landscape import landscape_for
+
+    lp = landscape_for(p)
+    rest_w = gross_w(p, 0.0)
+    conditions = list(schedule.condition)
+    segments, levels = [], {}
+    for _, row in schedule.iterrows():
+        real_s = float(row.duration_s) / time_scale
+        if row.phase in ("standing_rest", "rest"):
+            level = rest_w
+        else:
+            measured = row.phase != "warm_up"
+            prof = delivered_profile(infos.get(row.condition) if measured else None, row)
+            if row.kind == "no_exo":
+                net = lp.no_exo_net_w_per_kg()
+            else:
+                assisted = prof is not None and prof["magnitude_nm_per_kg"] > 0.0
+                net = lp.net_w_per_kg(prof, lp.assisted_s + (0.5 * real_s if assisted else 0.0))
+            if measured:
+                rng = np.random.default_rng([int(seed), p.index, conditions.index(row.condition), 0xE7])
+                net *= 1.0 + rng.normal(0.0, TRIAL_NOISE_SD_PCT) / 100.0
+                levels[row.condition] = net
+            lp.walk(prof, real_s)
+            level = gross_w(p, net)
+        segments.append((row.start_s, row.start_s + row.duration_s, level))
+    return segments, levels
+
+
+def _stateless_levels(p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict],
+                      model: str, seed: int) -> tuple[list, dict[str, float]]:
+    """Gross levels of every segment for the `empirical` and `joint-work` models."""
+    rest_w = gross_w(p, 0.0)
     po_net = steady_net_w_per_kg(model, p, Delivered("power_off"), np.random.default_rng(0),
                                  trial_noise_sd_pct=0.0)
-    levels: dict[str, float] = {}
-    segments = []
     conditions = list(schedule.condition)
+    segments, levels = [], {}
     for _, row in schedule.iterrows():
         if row.phase in ("standing_rest", "rest"):
             level = rest_w
@@ -177,14 +253,4 @@ def session_breaths(
             levels[row.condition] = net
             level = gross_w(p, net)
         segments.append((row.start_s, row.start_s + row.duration_s, level))
-    df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
-                          initial_power_w=rest_w, tau_s=METABOLIC_TAU_S * time_scale,
-                          interval_s=BREATH_INTERVAL_S * time_scale,
-                          drift_tau_s=BREATH_DRIFT_TAU_S * time_scale)
-    for _, row in schedule[schedule.measured].iterrows():
-        name = REST if row.phase == "standing_rest" else row.condition
-        sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
-        part = df[sel].copy()
-        part.attrs = dict(df.attrs)
-        write_breath_csv(part, L.trial_dir(root, p.participant, name) / L.BREATH_FILE)
-    return levels
+    return segments, levels

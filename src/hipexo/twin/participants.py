@@ -10,6 +10,9 @@ cost (~2.7 W/kg), log-normal with a 10 % CV, a Power-Off penalty and a random in
 **Metabolic response** (steady-state net metabolic power, W/kg, of one trial), driven by what
 the twin *delivered* in that trial:
 
+- ``landscape`` (default): a personal landscape over the four profile parameters with an
+  efficiency cap and a training state, `hipexo.twin.landscape` (the state is walked through
+  the session by `hipexo.study.virtual.session_breaths`).
 - ``empirical``: the paper's fitted surface. No-Exo: N. Power-Off: PO = N (1 + penalty),
   penalty +15.6 % (No-Exo 4.8 % below the best condition, which is 9.1 % below Power-Off).
   Powered: PO (1 + (c Mag Tim + u_i) / 100), c = -1.68 %/(Nm/kg %), Mag and Tim the delivered
@@ -49,7 +52,8 @@ from hipexo.config.defaults import (
 )
 from hipexo.errors import InputError
 
-MODELS = ("empirical", "joint-work")
+MODELS = ("landscape", "empirical", "joint-work")
+DEFAULT_MODEL = "landscape"  # hipexo.twin.landscape; its state is walked in study.virtual
 KINDS = ("powered", "power_off", "no_exo")
 
 
@@ -166,6 +170,9 @@ def steady_net_w_per_kg(
     """Steady-state net metabolic power of one trial, W/kg (module doc), with trial noise."""
     if model not in MODELS:
         raise InputError(f"unknown metabolic model {model!r}; choose one of {', '.join(MODELS)}")
+    if model == "landscape":
+        raise ValueError("the landscape model has a training state: use "
+                         "hipexo.twin.landscape.LandscapeParticipant.net_w_per_kg")
     if d.kind not in KINDS:
         raise InputError(f"unknown condition kind {d.kind!r}")
     n = p.net_walking_w_per_kg
