@@ -55,6 +55,7 @@ class LegResult:
     curves: dict[str, np.ndarray]  # name -> (n_strides, n_points)
     burst_work_j: dict[str, np.ndarray]  # BURSTS + "other" -> (n_strides,)
     n_bursts: np.ndarray
+    burst_duration_s: dict[str, np.ndarray] = field(default_factory=dict)  # BURSTS -> (n_strides,)
 
     @property
     def kept(self) -> np.ndarray:
@@ -81,6 +82,18 @@ class TrialResult:
         k = r.kept
         return {b: float(np.nanmean(r.burst_work_j[b][k] / r.stride_time_s[k])) / self.mass_kg for b in BURSTS}
 
+    def burst_mean_power_w_per_kg(self, leg: str) -> dict[str, float]:
+        """Mean over kept strides of burst work / burst duration / mass, W/kg."""
+        r = self.legs[leg]
+        k = r.kept
+        out = {}
+        for b in BURSTS:
+            d = r.burst_duration_s[b][k]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                v = np.where(d > 0, r.burst_work_j[b][k] / d, np.nan)
+            out[b] = float(np.nanmean(v)) / self.mass_kg if np.isfinite(v).any() else float("nan")
+        return out
+
     def hip_bio_moment_mean_nm_per_kg(self, leg: str) -> float | None:
         """Mean over kept strides of each stride's mean positive (extension) biological moment."""
         r = self.legs[leg]
@@ -104,6 +117,7 @@ class TrialResult:
                                               if self.has_moments else None),
             "hip_bio_moment_mean_nm_per_kg_per_leg": hip if self.has_moments else None,
             "work_rate_w_per_kg": {leg: self.work_rates_w_per_kg(leg) for leg in LEGS},
+            "burst_mean_power_w_per_kg": {leg: self.burst_mean_power_w_per_kg(leg) for leg in LEGS},
             "mass_kg": self.mass_kg,
             "system_mass_from_grf_kg": self.system_mass_kg,
             "sample_rate_hz": self.sample_rate_hz,
@@ -228,6 +242,7 @@ def analyse_trial(
         legs[leg] = LegResult(
             heel_strikes_s=hs[leg], toe_offs_s=events[leg].toe_offs_s, stride_bounds_s=bursts.stride_bounds_s,
             outliers=outliers, curves=curves, burst_work_j=bursts.work_j, n_bursts=bursts.n_bursts,
+            burst_duration_s=bursts.duration_s,
         )
     notes = []
     if not np.any([np.abs(forces[leg][:, 0]).max() > 0 for leg in LEGS]):

@@ -31,7 +31,8 @@ Work bursts (per limb, per stride, the rule hipexo uses)
    preload (extra negative bursts there are "other"). With only two (preload too small to
    separate rebound from push-off), the positive burst is push-off and rebound = preload = 0.
 
-Work rate = burst work / stride time / body mass (W/kg).
+Work rate = burst work / stride time / body mass (W/kg); burst-mean power = burst work / burst
+duration / body mass (W/kg, the duration being the summed length of the burst's lobes).
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ class WorkBursts:
     stride_bounds_s: np.ndarray  # (n_strides, 2)
     work_j: dict[str, np.ndarray]  # BURSTS + "other", each (n_strides,)
     n_bursts: np.ndarray
+    duration_s: dict[str, np.ndarray] = field(default_factory=dict)  # BURSTS, (n_strides,)
 
     @property
     def stride_time_s(self) -> np.ndarray:
@@ -80,6 +82,12 @@ class WorkBursts:
     def rates_w_per_kg(self, mass_kg: float) -> dict[str, np.ndarray]:
         """Burst work / stride time / mass, W/kg, per stride."""
         return {k: v / self.stride_time_s / mass_kg for k, v in self.work_j.items()}
+
+    def burst_mean_w_per_kg(self, mass_kg: float) -> dict[str, np.ndarray]:
+        """Burst work / burst duration / mass, W/kg, per stride (NaN for an absent burst)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return {k: np.where(self.duration_s[k] > 0, self.work_j[k] / self.duration_s[k], np.nan)
+                    / mass_kg for k in BURSTS}
 
 
 def _stride_index(t: np.ndarray, heel_strikes_s: np.ndarray) -> np.ndarray:
@@ -253,6 +261,7 @@ def work_bursts(
     idx = _stride_index(t, heel_strikes_s)
     n_strides = len(idx) - 1
     work = {name: np.full(n_strides, np.nan) for name in (*BURSTS, "other")}
+    duration = {name: np.full(n_strides, np.nan) for name in BURSTS}
     n_bursts = np.zeros(n_strides, dtype=int)
     for k in range(n_strides):
         a, b = idx[k], idx[k + 1]
@@ -262,6 +271,9 @@ def work_bursts(
         res = curve_bursts(t[a:b], seg_p, min_work_fraction=min_work_fraction)
         for name, value in res.work_j.items():
             work[name][k] = value
+        for name in BURSTS:  # summed length of the burst's lobes, s
+            duration[name][k] = sum(b - a for a, b in res.spans.get(name, []))
         n_bursts[k] = res.n_bursts
     hs = np.asarray(heel_strikes_s, dtype=float)
-    return WorkBursts(stride_bounds_s=np.column_stack([hs[:-1], hs[1:]]), work_j=work, n_bursts=n_bursts)
+    return WorkBursts(stride_bounds_s=np.column_stack([hs[:-1], hs[1:]]), work_j=work,
+                      n_bursts=n_bursts, duration_s=duration)

@@ -246,3 +246,13 @@ BREATH_TAU_CV = 0.12
 BREATH_TAU_MEDIAN_RATIO = 1.12
 BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
 BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
+#: The paper's biomechanics models (§3.2, eq. 3-5; Mag Nm/kg, Tim %): the walker's response
+#: to assistance is built to reproduce their assistance terms [planted, twin.gait_kinetics].
+PAPER_HIP_MOMENT_MAG_TIM = -0.011  # Nm/kg per (Nm/kg %); intercept 0.361 Nm/kg
+PAPER_PRELOAD_MAG_TIM2 = 0.001  # W/kg per (Nm/kg %^2); intercept -1.759 W/kg
+PAPER_PUSH_OFF_MAG = 3.470  # W/kg per Nm/kg; intercept 1.873 W/kg
+PAPER_PUSH_OFF_MAG_TIM = -0.114  # W/kg per (Nm/kg %)
+#: Virtual study walkers: the mid-stance valley of each belt's vertical GRF is this much (body
+#: weights) deeper than the generator's ~0.83, i.e. ~0.7 BW, inside the normal range at
+#: 1.25 m/s [Winter 1991, choice]; it gives the preload burst room to shrink under assistance.
+WALKER_VALLEY_BW = 0.15

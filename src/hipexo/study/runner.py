@@ -35,7 +35,7 @@ from hipexo.study.protocol import REST, conditions_table, study_schedule, write_
 from hipexo.study.trial_analysis import biomech_trial, metabolic_trial
 
 #: Bump when the per-trial analysis changes: caches made by another version are redone.
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 PREDICTORS = ("desired", "delivered")
 ELIMINATIONS = ("hierarchical", "plain")
 

@@ -27,15 +27,21 @@ MODELLED = {
     "hip_bio_moment_mean_nm_per_kg": ("hip_moment", "Nm/kg"),
     "preload_w_per_kg": ("preload", "W/kg"),
     "push_off_w_per_kg": ("push_off", "W/kg"),
+    # burst work / burst duration: the kind the paper's preload and push-off equations are, by
+    # their size (DESIGN §8); both kinds are modelled and reported
+    "preload_burst_mean_w_per_kg": ("preload_burst_mean", "W/kg"),
+    "push_off_burst_mean_w_per_kg": ("push_off_burst_mean", "W/kg"),
 }
 SUMMARISED = [
     "net_metabolic_w_per_kg", "metabolic_change_pct", "gross_w_per_kg",
     "hip_bio_moment_mean_nm_per_kg", "collision_w_per_kg", "rebound_w_per_kg",
-    "preload_w_per_kg", "push_off_w_per_kg", "delivered_end_timing_pct",
+    "preload_w_per_kg", "push_off_w_per_kg", "collision_burst_mean_w_per_kg",
+    "rebound_burst_mean_w_per_kg", "preload_burst_mean_w_per_kg", "push_off_burst_mean_w_per_kg",
+    "delivered_end_timing_pct",
     "delivered_magnitude_nm_per_kg", "stride_time_s",
 ]
 TESTED = ["net_metabolic_w_per_kg", "hip_bio_moment_mean_nm_per_kg", "preload_w_per_kg",
-          "push_off_w_per_kg"]
+          "push_off_w_per_kg", "preload_burst_mean_w_per_kg", "push_off_burst_mean_w_per_kg"]
 
 
 def add_metabolic_change(trials: pd.DataFrame) -> pd.DataFrame:

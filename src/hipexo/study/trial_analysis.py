@@ -100,6 +100,9 @@ def biomech_trial(data: StudyData, participant: str, condition: str, kind: str) 
                  "stride_time_s": summary["stride_time_s"]}
     for burst, col in BURST_COLUMNS.items():
         row[col] = float(np.mean([summary["work_rate_w_per_kg"][leg][burst] for leg in LEGS]))
+        # the same burst as mean power over its duration (the kind of the paper's eq. 4-5)
+        row[col.replace("_w_per_kg", "_burst_mean_w_per_kg")] = float(
+            np.mean([summary["burst_mean_power_w_per_kg"][leg][burst] for leg in LEGS]))
     curves: dict[str, list[np.ndarray]] = {"hip_bio_moment_nm_per_kg": [], "leg_power_w_per_kg": [],
                                            "exo_torque_nm_per_kg": []}
     mags, ends = [], []

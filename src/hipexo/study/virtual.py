@@ -29,6 +29,7 @@ from hipexo.config.defaults import (
     BIOMECH_WINDOW_S,
     COHORT_HEIGHT_M,
     END_PCT,
+    LEVER_ARM_M,
     STRIDE_TIME_S,
 )
 from hipexo.study import layout as L
@@ -61,10 +62,16 @@ def simulate_trial(task: dict) -> dict:
     task: root (study folder), participant (VirtualParticipant fields), condition, kind,
     end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
     """
+    from hipexo.analysis.filtering import lowpass
     from hipexo.control.config import ControllerConfig, ProfileParams
     from hipexo.runtime.logfile import write_log
     from hipexo.twin.config import TwinConfig
-    from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
+    from hipexo.twin.gait_kinetics import (
+        belt_kinetics,
+        person_gait,
+        total_hip_moment_nm,
+        walker_response,
+    )
     from hipexo.twin.trial import run_trial
     from hipexo.twin.walking import generate_walking
 
@@ -95,8 +102,26 @@ def simulate_trial(task: dict) -> dict:
         angle = np.column_stack([signals["hip_angle_rad_r"], signals["hip_angle_rad_l"]])
         grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
     t_sim = time.perf_counter() - t0
-    kin = belt_kinetics(t, grf)
-    total_ext = total_hip_moment_nm(t, hs, p.body_mass_kg)
+    # The walker adapts its gait to the assistance (PLANTED: the paper's eq. 3-5), to the
+    # delivered peak and the condition's end timing: the paper's equations are in the
+    # conditions' timings, and the twin delivers the earliest ends later than the paper's
+    # device did (~27-30 % for 21 %, paper 24.8 %), which a walker responding to the
+    # delivered timing would carry into the equations as a spurious Mag term.
+    person = person_gait(p.seed, p.index)
+    resp = walker_response(metrics.get("actual_peak_magnitude_nm_per_kg", 0.0),
+                           float(task["end_timing_pct"]), person) \
+        if kind == "powered" else person
+    kin = belt_kinetics(t, grf, push_off_gain=resp.push_off_gain, valley_bw=resp.valley_bw)
+    normative = total_hip_moment_nm(t, hs, p.body_mass_kg)  # the unassisted walker
+    bio = total_hip_moment_nm(t, hs, p.body_mass_kg, resp.extension_scale)
+    exo_lc = np.zeros_like(bio)
+    if signals is not None:
+        # What the analysis subtracts (load-cell force x lever arm, low-passed as it does):
+        # inverse dynamics on filtered data sees the exo torque as smoothly as that.
+        exo_lc = lowpass(LEVER_ARM_M * np.column_stack([signals["measured_force_n_r"],
+                                                        signals["measured_force_n_l"]]),
+                         1.0 / (t[1] - t[0]))
+    total_ext = bio + exo_lc  # inverse dynamics sees the walker's moment plus the exo's
     i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
     win = slice(i0, None)
     force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
@@ -107,13 +132,13 @@ def simulate_trial(task: dict) -> dict:
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
     L.write_moments(folder / L.MOMENTS_FILE, t[win][::every], -total_ext[win][::every],
                     simulated=True)
-    exo_torque = np.zeros_like(total_ext)
     if signals is not None:
         write_log(folder / L.EXO_FILES[0], {k: v[win] for k, v in signals.items()},
                   simulated=True, config={"participant": p.participant,
                                           "condition": task["condition"]})
-        exo_torque = np.column_stack([signals["actual_torque_nm_r"], signals["actual_torque_nm_l"]])
-    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext[win], exo_torque[win])
+    # biological hip work with assistance (bio) and of the unassisted walker (normative)
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], normative[win],
+                                            (normative - bio)[win])
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
         "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
@@ -124,6 +149,9 @@ def simulate_trial(task: dict) -> dict:
             "within_stride_rmse_nm": metrics.get("within_stride_rmse_nm", float("nan")),
             "between_stride_rmse_nm": metrics.get("between_stride_rmse_nm", float("nan")),
             "fuse_trips": metrics.get("fuse_trips", 0),
+            "walker_response": {"extension_scale": resp.extension_scale,
+                                "push_off_gain": resp.push_off_gain, "valley_bw": resp.valley_bw,
+                                "planted": True},
             "hip_positive_w": pos, "hip_negative_w": neg,
             "hip_positive_unassisted_w": pos0, "hip_negative_unassisted_w": neg0,
             "simulate_s": t_sim, "total_s": time.perf_counter() - t0,

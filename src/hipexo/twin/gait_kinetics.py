@@ -38,6 +38,7 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator
@@ -48,7 +49,12 @@ from hipexo.config.defaults import (
     FORE_AFT_PEAK_BW,
     GRAVITY_M_PER_S2,
     MEDIOLATERAL_GRF_FRACTION,
+    PAPER_HIP_MOMENT_MAG_TIM,
+    PAPER_PRELOAD_MAG_TIM2,
+    PAPER_PUSH_OFF_MAG,
+    PAPER_PUSH_OFF_MAG_TIM,
     STEP_WIDTH_M,
+    WALKER_VALLEY_BW,
 )
 
 # Normative hip moment, Nm/kg, extension positive, at stride % [after Winter 1991].
@@ -112,6 +118,8 @@ def belt_kinetics(
     belt_speed_m_per_s: float = BELT_SPEED_M_PER_S,
     mediolateral_fraction: float = MEDIOLATERAL_GRF_FRACTION,
     fore_aft_peak_bw: float = FORE_AFT_PEAK_BW,
+    push_off_gain: float = 1.0,
+    valley_bw: float = 0.0,
 ) -> BeltKinetics:
     """Fore-aft and mediolateral GRF and COP consistent with the vertical GRF (module doc).
 
@@ -124,6 +132,7 @@ def belt_kinetics(
     if fv.ndim != 2 or fv.shape != (t.size, 2):
         raise ValueError(f"vertical GRF must be (n, 2) for n = {t.size} samples, got {fv.shape}")
     fx = np.zeros_like(fv)
+    fy = fv.copy()
     fz = np.zeros_like(fv)
     cx = np.zeros_like(fv)
     cz = np.zeros_like(fv)
@@ -155,27 +164,40 @@ def belt_kinetics(
         s = np.where(on, (t - t_on[ids]) / dur[ids], 0.0)
         w = np.where(on, np.clip(f, 0.0, None), 0.0) / weight_n
         shape = np.where(on, _FORE_AFT(np.clip(s, 0.0, 1.0)), 0.0)
+        shape = np.where(shape > 0.0, push_off_gain * shape, shape)  # propulsive lobe
         c = np.bincount(ids, weights=shape, minlength=n_c + 1) / np.maximum(
             np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
         c[cut] = 0.0  # a contact cut by the record's edge: its impulse is unknown anyway
         fx[:, j] = np.where(on, fore_aft_peak_bw * weight_n * (shape - c[ids] * w), 0.0)
+        if valley_bw != 0.0:  # deeper mid-stance valley, same vertical impulse per contact
+            q = np.where(on, np.exp(-0.5 * ((np.clip(s, 0.0, 1.0) - 0.5) / 0.1) ** 2), 0.0)
+            cq = np.bincount(ids, weights=q, minlength=n_c + 1) / np.maximum(
+                np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
+            cq[cut] = 0.0
+            fy[:, j] = np.where(on, f - valley_bw * weight_n * (q - cq[ids] * w), f)
         fz[:, j] = np.where(on, -side * mediolateral_fraction * weight_n * w, 0.0)
         stance_s = dur[ids]
         x_hs = 0.5 * (belt_speed_m_per_s * stance_s - FOOT_LENGTH_M)
         cx[:, j] = np.where(on, x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s, 0.0)
         cz[:, j] = np.where(on, side * 0.5 * STEP_WIDTH_M, 0.0)
-    return BeltKinetics(t_s=t, force_x_n=fx, force_y_n=fv.copy(), force_z_n=fz, cop_x_m=cx,
+    return BeltKinetics(t_s=t, force_x_n=fx, force_y_n=fy, force_z_n=fz, cop_x_m=cx,
                         cop_z_m=cz)
 
 
 def total_hip_moment_nm(
-    t_s: np.ndarray, heel_strikes_s: dict[str, np.ndarray], mass_kg: float
+    t_s: np.ndarray, heel_strikes_s: dict[str, np.ndarray], mass_kg: float,
+    extension_scale: float = 1.0,
 ) -> np.ndarray:
-    """(n, 2) total (inverse-dynamics) hip moment, Nm, extension positive, right and left."""
-    return np.column_stack([
+    """(n, 2) hip moment, Nm, extension positive, right and left, of the normative walker.
+
+    `extension_scale` scales the extension (positive) part: the adapting walker's biological
+    moment (`walker_response`); 1 gives the unassisted walker's total moment.
+    """
+    m = np.column_stack([
         mass_kg * hip_moment_nm_per_kg(stride_fraction(t_s, heel_strikes_s[leg]))
         for leg in ("r", "l")
     ])
+    return np.where(m > 0.0, extension_scale * m, m)
 
 
 def com_velocity_m_per_s(t_s: np.ndarray, kin: BeltKinetics, mass_kg: float) -> np.ndarray:
@@ -185,3 +207,112 @@ def com_velocity_m_per_s(t_s: np.ndarray, kin: BeltKinetics, mass_kg: float) -> 
     dt = np.diff(t_s)
     v = np.vstack([np.zeros(3), np.cumsum(0.5 * (a[1:] + a[:-1]) * dt[:, None], axis=0)])
     return v - v.mean(axis=0)
+
+
+# --- the walker's response to assistance (PLANTED: the paper's eq. 3-5) ----------------------
+_NORMATIVE_MEAN_POSITIVE = float(np.mean(np.clip(_MOMENT(np.linspace(0, 1, 2001)[:-1]), 0, None)[
+    _MOMENT(np.linspace(0, 1, 2001)[:-1]) > 0]))
+
+
+@dataclass(frozen=True)
+class WalkerResponse:
+    """How the walker changes its gait under assistance (inputs of `belt_kinetics` and
+    `total_hip_moment_nm`). SIMULATED, and built to reproduce the paper's equations."""
+
+    extension_scale: float = 1.0  # biological hip extension moment / normative
+    push_off_gain: float = 1.0  # propulsive fore-aft lobe / normative
+    valley_bw: float = 0.0  # deepening of the mid-stance vertical GRF valley, body weights
+
+
+_GAINS = (0.75, 1.0, 1.25)
+_VALLEYS = (0.0, 0.15, 0.30)
+
+
+def _design(g, v) -> np.ndarray:
+    g, v = np.asarray(g, dtype=float) - 1.0, np.asarray(v, dtype=float) - WALKER_VALLEY_BW
+    return np.stack([np.ones_like(g), g, g * g, v, v * v, g * v], axis=-1)
+
+
+@lru_cache(maxsize=1)
+def burst_response_model() -> tuple[np.ndarray, np.ndarray]:
+    """How the analysis' burst-mean preload and push-off powers (W/kg) respond to the two GRF
+    knobs (propulsive gain g, valley v), measured on the normative walker through the analysis
+    pipeline (12 s of walking) on a 3 x 3 grid and fitted by a full quadratic in (g, v).
+    Returns (coefficients (2, 6) for preload and push-off, rms fit residual (2,), W/kg)."""
+    from hipexo.analysis.biomech import analyse_trial
+    from hipexo.twin.config import TwinConfig
+    from hipexo.twin.walking import generate_walking
+
+    mass = 65.3
+    w = generate_walking(12.0, mass, 7, TwinConfig())
+
+    def bursts(gain, valley):
+        kin = belt_kinetics(w.t_s, w.grf_vertical_n, push_off_gain=gain, valley_bw=valley)
+        f = {leg: np.column_stack([kin.force_x_n[:, j], kin.force_y_n[:, j], kin.force_z_n[:, j]])
+             for j, leg in enumerate("rl")}
+        s = analyse_trial(w.t_s, f["r"], f["l"], mass_kg=mass,
+                          belt_speed_m_per_s=BELT_SPEED_M_PER_S).summary()["burst_mean_power_w_per_kg"]
+        return [np.mean([s[leg][b] for leg in "rl"]) for b in ("preload", "push_off")]
+
+    knobs = [(g, v) for g in _GAINS for v in _VALLEYS]
+    x = _design([k[0] for k in knobs], [k[1] for k in knobs])
+    y = np.array([bursts(g, v) for g, v in knobs])
+    coef, *_ = np.linalg.lstsq(x, y, rcond=None)
+    resid = np.sqrt(np.mean((x @ coef - y) ** 2, axis=0))
+    return coef.T, resid
+
+
+def _knobs_for(base: WalkerResponse, d_preload: float, d_push_off: float) -> tuple[float, float]:
+    """(gain, valley) whose modelled bursts differ from `base`'s by the targets (Newton)."""
+    c, _ = burst_response_model()
+    z = np.array([base.push_off_gain, base.valley_bw])
+    target = c @ _design(*z) + np.array([d_preload, d_push_off])
+    for _ in range(30):
+        f = c @ _design(*z) - target
+        g, v = z[0] - 1.0, z[1] - WALKER_VALLEY_BW
+        jac = np.column_stack([c[:, 1] + 2.0 * c[:, 2] * g + c[:, 5] * v,
+                               c[:, 3] + 2.0 * c[:, 4] * v + c[:, 5] * g])
+        step = np.linalg.solve(jac, f)
+        z = z - step
+        if np.abs(step).max() < 1e-10:
+            break
+    return float(z[0]), float(z[1])
+
+
+def planted_changes(magnitude_nm_per_kg: float, end_timing_pct: float) -> dict[str, float]:
+    """The paper's eq. 3-5 effects of assistance (intercepts removed), at delivered Mag, Tim:
+    hip moment -0.011 Mag Tim (Nm/kg), preload +0.001 Mag Tim^2, push-off 3.470 Mag
+    - 0.114 Mag Tim (W/kg, burst-mean kind)."""
+    m, t = float(magnitude_nm_per_kg), float(end_timing_pct)
+    if m <= 0.0 or not np.isfinite(t):
+        return {"hip_moment": 0.0, "preload": 0.0, "push_off": 0.0}
+    return {"hip_moment": PAPER_HIP_MOMENT_MAG_TIM * m * t,
+            "preload": PAPER_PRELOAD_MAG_TIM2 * m * t * t,
+            "push_off": PAPER_PUSH_OFF_MAG * m + PAPER_PUSH_OFF_MAG_TIM * m * t}
+
+
+def walker_response(magnitude_nm_per_kg: float, end_timing_pct: float,
+                    person: WalkerResponse = WalkerResponse()) -> WalkerResponse:
+    """The walker's gait under delivered assistance: its biological extension moment falls and
+    its preload and push-off bursts change so that the analysis finds the paper's eq. 3-5
+    effects (`planted_changes`) on top of the person's own gait (`person`, the No-Exo state).
+    The burst targets are met through the two GRF knobs with `burst_response_model`."""
+    d = planted_changes(magnitude_nm_per_kg, end_timing_pct)
+    if d["preload"] == 0.0 and d["push_off"] == 0.0:
+        return person
+    gain, valley = _knobs_for(person, d["preload"], d["push_off"])
+    return WalkerResponse(
+        extension_scale=person.extension_scale * (1.0 + d["hip_moment"] / _NORMATIVE_MEAN_POSITIVE),
+        push_off_gain=gain, valley_bw=valley,
+    )
+
+
+def person_gait(seed: int, index: int) -> WalkerResponse:
+    """A participant's own unassisted gait: between-person scatter of the hip extension moment
+    (SD 8 %), the propulsive peak (SD 8 %) and the mid-stance valley (WALKER_VALLEY_BW deeper
+    than the generator's, SD 0.03 BW) [choice]."""
+    rng = np.random.default_rng([int(seed), int(index), 0x6A17])
+    z = rng.standard_normal(3)
+    return WalkerResponse(extension_scale=float(1.0 + 0.08 * z[0]),
+                          push_off_gain=float(1.0 + 0.08 * z[1]),
+                          valley_bw=float(WALKER_VALLEY_BW + 0.03 * z[2]))
