@@ -116,11 +116,11 @@ def main(argv: list[str] | None = None) -> int:
     summ = summary(rows)
     cmd = (f"python scripts/study_seeds.py --seeds {a.seeds} --time-scale {a.time_scale:g} "
            f"--model {a.model}")
-    if a.json:
-        print(json.dumps({"simulated": True, "label": SIMULATED_LABEL, "command": cmd,
-                          "rows": rows, "summary": summ}, default=float))
-    else:
-        print(markdown(rows, summ, cmd))
+    doc = {"simulated": True, "label": SIMULATED_LABEL, "command": cmd, "rows": rows,
+           "summary": summ}
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "seeds.json").write_text(json.dumps(doc, default=float, indent=1))
+    print(json.dumps(doc, default=float) if a.json else markdown(rows, summ, cmd))
     return 0
 
 

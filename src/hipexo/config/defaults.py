@@ -242,7 +242,7 @@ BOUT_ERROR_TABLE_PCT = {0.5: 31.0, 1.0: 10.0, 2.0: 4.5, 3.0: 2.0, 4.0: 1.0}
 #: 42 s x BREATH_TAU_MEDIAN_RATIO, plus an early fast component (below); the fixed-tau fit of
 #: short step-up bouts is then biased high, as published. The breath noise (BREATH_NOISE_CV
 #: 0.04, BREATH_DRIFT_CV 0.002 above) sets the long-bout error (1 % at 4 min).
-BREATH_TAU_CV = 0.12
+BREATH_TAU_CV = 0.20
 BREATH_TAU_MEDIAN_RATIO = 1.12
 BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
 BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
