@@ -54,6 +54,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("emulate", "emulate", "emulate"),
     ("opensim", "opensim", "opensim"),
     ("example", "example", "example"),
+    ("participants", "participants", "participants"),
 ]
 
 

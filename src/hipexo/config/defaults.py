@@ -98,9 +98,9 @@ TAU_FIT_BOUNDS_S = (5.0, 300.0)  # search range when tau is fitted [choice]
 # Breath-by-breath generator for virtual participants [DESIGN §5, choice]
 BREATH_INTERVAL_S = 3.0  # mean breath interval, ~20 breaths/min walking
 BREATH_INTERVAL_CV = 0.20  # log-normal jitter of the interval
-BREATH_NOISE_CV = 0.10  # white noise per breath, fraction of the level
+BREATH_NOISE_CV = 0.04  # white noise per breath, fraction of the level [calibrated, issue 10 block]
 BREATH_RER_NOISE_CV = 0.03  # extra independent VCO2 noise (RER scatter per breath)
-BREATH_DRIFT_CV = 0.02  # slow drift (Ornstein-Uhlenbeck), SD as fraction of level
+BREATH_DRIFT_CV = 0.002  # slow drift (Ornstein-Uhlenbeck), SD as fraction of level [calibrated]
 BREATH_DRIFT_TAU_S = 300.0  # drift correlation time
 SIMULATED_RER = 0.85
 
@@ -227,3 +227,84 @@ LBF_N = 4.4482216152605  # newtons per pound-force (exact by definition)
 # than ~20 breaths leave a noisy fit. Below either the estimate is still given, with a warning.
 SHORT_TRIAL_TAU_MULTIPLE = 2.0
 SHORT_TRIAL_MIN_BREATHS = 20
+# --- landscape participants (issue 10, DESIGN §13) -------------------------------------------
+# [Galle2017] Galle et al. 2017, J. NeuroEng. Rehabil. 14:35 (quadratic metabolic landscape in
+#             actuation timing around each person's optimum).
+# [Zhang2017] Zhang et al. 2017, Science 356:1280-1284 (human-in-the-loop optimisation: optimal
+#             parameters differ between people; mean reduction 24 %); bout-length error table
+#             from its data as re-analysed by [Martin & Collins].
+# [Ding2018]  Ding et al. 2018, Sci. Robot. 3:eaar5438 (hip extension HILO, -17.4 %).
+# [Poggensee2021] Poggensee & Collins 2021, Sci. Robot. 6:eabf1078 (about 109 min of assisted
+#             walking to expertise; benefit and optimal torque grow with exposure).
+#: Deliverable search box: timings in % stride, magnitude in Nm/kg. Timing: every point is a
+#: valid profile (rise >= 1 %, rise + fall <= 99 %). Magnitude: the 300 N fuse through 0.10 m
+#: allows 0.33 Nm/kg at 91.5 kg (cohort mean + 2 SD); on the calibrated twin the motor's speed
+#: limit caps the delivered peak at ~0.20 (65 kg) / 0.16 (91.5 kg) Nm/kg with the paper's
+#: sharp 27.6 %-fall profile and at ~0.28-0.32 Nm/kg with a 38 %-fall profile (measured with
+#: `python scripts/deliverable_magnitude.py`, docs/study.md) [choice, measured on the twin].
+LANDSCAPE_BOUNDS: dict[str, tuple[float, float]] = {
+    "onset_pct": (70.0, 100.0),
+    "peak_pct": (5.0, 35.0),
+    "end_pct": (35.0, 69.0),
+    "magnitude_nm_per_kg": (0.0, 0.30),
+}
+#: Population mean and between-person SD of each person's fully adapted optimum. Peak and end
+#: SD ~6-7 % and onset the widest [Zhang2017]; the draws are kept 2-4 % (0.04 Nm/kg) inside
+#: LANDSCAPE_BOUNDS (truncated normal) [choice]. Means: end and depth were chosen so the
+#: cohort's mean response on the paper's grid reproduces its plane -1.68 Mag x Tim [planted].
+LANDSCAPE_OPTIMUM_MEAN = {"onset_pct": 85.0, "peak_pct": 22.0, "end_pct": 58.0,
+                          "magnitude_nm_per_kg": 0.19}
+LANDSCAPE_OPTIMUM_SD = {"onset_pct": 10.0, "peak_pct": 6.5, "end_pct": 6.5,
+                        "magnitude_nm_per_kg": 0.04}
+LANDSCAPE_OPTIMUM_MARGIN = {"onset_pct": 2.0, "peak_pct": 2.0, "end_pct": 4.0,
+                            "magnitude_nm_per_kg": 0.04}
+#: Gaussian widths (SD, % stride) of the timing landscape, quadratic in the log near the optimum
+#: [Galle2017, choice]; per person x log-normal (CV below).
+LANDSCAPE_TIMING_WIDTH_PCT = {"onset_pct": 25.0, "peak_pct": 12.0, "end_pct": 32.0}
+LANDSCAPE_WIDTH_CV = 0.20
+#: Peak and end past the person's optimum (torque held into swing): width x this [choice].
+LANDSCAPE_LATE_WIDTH_FRACTION = 0.5
+#: Depth: uncapped reduction at the optimum, fully adapted, % of Power-Off; log-normal across
+#: people [planted: mean set so the grid plane comes out at -1.68; CV gives, with the
+#: intercept, a between-person SD of the change ~10-12 %, Zhang2017/paper 9.1 +- 12.5 %].
+LANDSCAPE_DEPTH_PCT = 26.0
+LANDSCAPE_DEPTH_CV = 0.35
+LANDSCAPE_INTERCEPT_SD_PCT = 7.0  # person's offset of any powered condition vs Power-Off [choice]
+LANDSCAPE_INTERCEPT_ONSET_NM_PER_KG = 0.02  # the offset fades in over the first ~0.02 Nm/kg [choice]
+#: Adaptation [Poggensee2021]: benefit = depth x (naive + (1 - naive)(1 - exp(-t / tau))),
+#: tau = 109 min / 3 (95 % of expertise after 109 min), per person x log-normal CV 0.3; the
+#: magnitude optimum grows from 0.75 x its adapted value with the same time constant [choice].
+LANDSCAPE_NAIVE_FRACTION = 0.4
+LANDSCAPE_TRAINING_TAU_S = 109.0 * 60.0 / 3.0
+LANDSCAPE_TRAINING_TAU_CV = 0.3
+LANDSCAPE_NAIVE_MAGNITUDE_FRACTION = 0.75
+#: Efficiency cap: the reduction never exceeds the delivered positive exo work (both legs) /
+#: 0.25 (MUSCLE_EFFICIENCY_POSITIVE); soft minimum with this exponent [choice].
+LANDSCAPE_CAP_SHARPNESS = 8.0
+#: The paper's best grid condition [paper §3.2] (onset and peak of the optimised profile).
+PAPER_BEST_PROFILE = {"onset_pct": 90.0, "peak_pct": 17.0, "end_pct": 44.6,
+                      "magnitude_nm_per_kg": 0.11}
+#: Published mean absolute error of the steady-state estimate vs bout length, %, from 1-s
+#: bouts of the Zhang 2017 data [Martin & Collins re-analysis, as quoted in issue 10].
+BOUT_ERROR_TABLE_PCT = {0.5: 31.0, 1.0: 10.0, 2.0: 4.5, 3.0: 2.0, 4.0: 1.0}
+#: Breath realism [choice, calibrated by simulation to BOUT_ERROR_TABLE_PCT with
+#: `python scripts/bout_error_table.py` (docs/study.md)]: each transition's true time constant
+#: is log-normal around the estimator's 42 s (between-person and between-transition
+#: variability of VO2 kinetics, Selinger & Donelan 2014 report a range), with median
+#: 42 s x BREATH_TAU_MEDIAN_RATIO, plus an early fast component (below); the fixed-tau fit of
+#: short step-up bouts is then biased high, as published. The breath noise (BREATH_NOISE_CV
+#: 0.04, BREATH_DRIFT_CV 0.002 above) sets the long-bout error (1 % at 4 min).
+BREATH_TAU_CV = 0.20
+BREATH_TAU_MEDIAN_RATIO = 1.12
+BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
+BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
+#: The paper's biomechanics models (§3.2, eq. 3-5; Mag Nm/kg, Tim %): the walker's response
+#: to assistance is built to reproduce their assistance terms [planted, twin.gait_kinetics].
+PAPER_HIP_MOMENT_MAG_TIM = -0.011  # Nm/kg per (Nm/kg %); intercept 0.361 Nm/kg
+PAPER_PRELOAD_MAG_TIM2 = 0.001  # W/kg per (Nm/kg %^2); intercept -1.759 W/kg
+PAPER_PUSH_OFF_MAG = 3.470  # W/kg per Nm/kg; intercept 1.873 W/kg
+PAPER_PUSH_OFF_MAG_TIM = -0.114  # W/kg per (Nm/kg %)
+#: Virtual study walkers: the mid-stance valley of each belt's vertical GRF is this much (body
+#: weights) deeper than the generator's ~0.83, i.e. ~0.7 BW, inside the normal range at
+#: 1.25 m/s [Winter 1991, choice]; it gives the preload burst room to shrink under assistance.
+WALKER_VALLEY_BW = 0.15

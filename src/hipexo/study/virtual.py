@@ -29,6 +29,7 @@ from hipexo.config.defaults import (
     BIOMECH_WINDOW_S,
     COHORT_HEIGHT_M,
     END_PCT,
+    LEVER_ARM_M,
     RECORDING_FORMATS,
     STRIDE_TIME_S,
 )
@@ -64,9 +65,15 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
     task: root (study folder), participant (VirtualParticipant fields), condition, kind,
     end_timing_pct, magnitude_nm_per_kg, onset_pct, peak_pct, duration_s, seed.
     """
+    from hipexo.analysis.filtering import lowpass
     from hipexo.control.config import ControllerConfig, ProfileParams
     from hipexo.twin.config import TwinConfig
-    from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
+    from hipexo.twin.gait_kinetics import (
+        belt_kinetics,
+        person_gait,
+        total_hip_moment_nm,
+        walker_response,
+    )
     from hipexo.twin.trial import run_trial
     from hipexo.twin.walking import generate_walking
 
@@ -97,26 +104,41 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
         angle = np.column_stack([signals["hip_angle_rad_r"], signals["hip_angle_rad_l"]])
         grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
     t_sim = time.perf_counter() - t0
-    kin = belt_kinetics(t, grf)
+    # The walker adapts its gait to the assistance (PLANTED: the paper's eq. 3-5), to the
+    # delivered peak and the condition's end timing: the paper's equations are in the
+    # conditions' timings, and the twin delivers the earliest ends later than the paper's
+    # device did (~27-30 % for 21 %, paper 24.8 %), which a walker responding to the
+    # delivered timing would carry into the equations as a spurious Mag term.
+    person = person_gait(p.seed, p.index)
+    resp = walker_response(metrics.get("actual_peak_magnitude_nm_per_kg", 0.0),
+                           float(task["end_timing_pct"]), person) \
+        if kind == "powered" else person
+    kin = belt_kinetics(t, grf, push_off_gain=resp.push_off_gain, valley_bw=resp.valley_bw)
     i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
     win = slice(i0, None)
     # pointwise in time: computed over the recorded window only
-    total_ext = total_hip_moment_nm(t[win], hs, p.body_mass_kg)
+    normative = total_hip_moment_nm(t[win], hs, p.body_mass_kg)  # the unassisted walker
+    bio = total_hip_moment_nm(t[win], hs, p.body_mass_kg, resp.extension_scale)
+    exo_lc = np.zeros_like(bio)
+    if signals is not None:
+        # What the analysis subtracts (load-cell force x lever arm, low-passed as it does):
+        # inverse dynamics on filtered data sees the exo torque as smoothly as that.
+        exo_lc = lowpass(LEVER_ARM_M * np.column_stack([signals["measured_force_n_r"],
+                                                        signals["measured_force_n_l"]]),
+                         1.0 / (t[1] - t[0]))[win]
+    total_ext = bio + exo_lc  # inverse dynamics sees the walker's moment plus the exo's
     force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
                                    kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
     cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
            for j, leg in enumerate("rl")}
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
-    exo_torque = np.zeros_like(total_ext)
-    if signals is not None:
-        exo_torque = np.column_stack([signals["actual_torque_nm_r"][win],
-                                      signals["actual_torque_nm_l"][win]])
     rec = write_recordings(
         folder, t[win], force, cop, t[win][::every], -total_ext[::every],
         None if signals is None else {k: v[win] for k, v in signals.items()},
         tuple(task.get("formats", RECORDING_FORMATS)), simulated=True,
         config={"participant": p.participant, "condition": task["condition"]})
-    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], total_ext, exo_torque)
+    # biological hip work with assistance (bio) and of the unassisted walker (normative)
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], normative, normative - bio)
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
         "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
@@ -127,6 +149,9 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
             "within_stride_rmse_nm": metrics.get("within_stride_rmse_nm", float("nan")),
             "between_stride_rmse_nm": metrics.get("between_stride_rmse_nm", float("nan")),
             "fuse_trips": metrics.get("fuse_trips", 0),
+            "walker_response": {"extension_scale": resp.extension_scale,
+                                "push_off_gain": resp.push_off_gain, "valley_bw": resp.valley_bw,
+                                "planted": True},
             "hip_positive_w": pos, "hip_negative_w": neg,
             "hip_positive_unassisted_w": pos0, "hip_negative_unassisted_w": neg0,
             "simulate_s": t_sim, "total_s": time.perf_counter() - t0,
@@ -159,15 +184,91 @@ def session_breaths(
     the breath interval and the drift's correlation time shrink with the durations, so each
     trial holds as many breaths and reaches steady state as far as in the real protocol.
     """
-    from hipexo.config.defaults import BREATH_DRIFT_TAU_S, BREATH_INTERVAL_S, METABOLIC_TAU_S
+    from hipexo.config.defaults import (
+        BREATH_DRIFT_TAU_S,
+        BREATH_FAST_TAU_S,
+        BREATH_INTERVAL_S,
+        METABOLIC_TAU_S,
+    )
     from hipexo.twin.breath import simulate_breaths, write_breath_csv
 
     rest_w = gross_w(p, 0.0)
+    if model == "landscape":
+        segments, levels = _landscape_levels(p, schedule, infos, seed, time_scale)
+    else:
+        segments, levels = _stateless_levels(p, schedule, infos, model, seed)
+    df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
+                          initial_power_w=rest_w, tau_s=METABOLIC_TAU_S * time_scale,
+                          interval_s=BREATH_INTERVAL_S * time_scale,
+                          drift_tau_s=BREATH_DRIFT_TAU_S * time_scale,
+                          fast_tau_s=BREATH_FAST_TAU_S * time_scale)
+    for _, row in schedule[schedule.measured].iterrows():
+        name = REST if row.phase == "standing_rest" else row.condition
+        sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
+        part = df[sel].copy()
+        part.attrs = dict(df.attrs)
+        write_breath_csv(part, L.trial_dir(root, p.participant, name) / L.BREATH_FILE)
+    return levels
+
+
+def delivered_profile(info: dict | None, row) -> dict | None:
+    """The profile a landscape participant responds to: the twin's delivered end timing and
+    peak (from trial.json) with the commanded onset and peak timing; None for the references.
+    Without a trial.json (the warm-up is not simulated on the twin) the commanded profile."""
+    if row.kind != "powered":
+        return None
+    prof = {"onset_pct": float(row.onset_pct), "peak_pct": float(row.peak_pct),
+            "end_pct": float(row.end_timing_pct), "magnitude_nm_per_kg": float(row.magnitude_nm_per_kg)}
+    if info is not None:
+        prof["end_pct"] = float(info["twin"]["delivered_end_timing_pct"])
+        prof["magnitude_nm_per_kg"] = float(info["twin"]["delivered_magnitude_nm_per_kg"])
+    return prof
+
+
+def _landscape_levels(p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict],
+                      seed: int, time_scale: float) -> tuple[list, dict[str, float]]:
+    """Gross levels of every segment for a landscape participant, walking its training state
+    through the session in order (warm-up and blocks; rests do not train). Each trial's
+    steady state is the participant's response at the trial's mid-point state, plus the
+    trial-to-trial noise. Durations are divided by `time_scale`: a miniature study trains its
+    participants as much as the real one."""
+    from hipexo.config.defaults import TRIAL_NOISE_SD_PCT
+    from hipexo.twin.landscape import landscape_for
+
+    lp = landscape_for(p)
+    rest_w = gross_w(p, 0.0)
+    conditions = list(schedule.condition)
+    segments, levels = [], {}
+    for _, row in schedule.iterrows():
+        real_s = float(row.duration_s) / time_scale
+        if row.phase in ("standing_rest", "rest"):
+            level = rest_w
+        else:
+            measured = row.phase != "warm_up"
+            prof = delivered_profile(infos.get(row.condition) if measured else None, row)
+            if row.kind == "no_exo":
+                net = lp.no_exo_net_w_per_kg()
+            else:
+                assisted = prof is not None and prof["magnitude_nm_per_kg"] > 0.0
+                net = lp.net_w_per_kg(prof, lp.assisted_s + (0.5 * real_s if assisted else 0.0))
+            if measured:
+                rng = np.random.default_rng([int(seed), p.index, conditions.index(row.condition), 0xE7])
+                net *= 1.0 + rng.normal(0.0, TRIAL_NOISE_SD_PCT) / 100.0
+                levels[row.condition] = net
+            lp.walk(prof, real_s)
+            level = gross_w(p, net)
+        segments.append((row.start_s, row.start_s + row.duration_s, level))
+    return segments, levels
+
+
+def _stateless_levels(p: VirtualParticipant, schedule: pd.DataFrame, infos: dict[str, dict],
+                      model: str, seed: int) -> tuple[list, dict[str, float]]:
+    """Gross levels of every segment for the `empirical` and `joint-work` models."""
+    rest_w = gross_w(p, 0.0)
     po_net = steady_net_w_per_kg(model, p, Delivered("power_off"), np.random.default_rng(0),
                                  trial_noise_sd_pct=0.0)
-    levels: dict[str, float] = {}
-    segments = []
     conditions = list(schedule.condition)
+    segments, levels = [], {}
     for _, row in schedule.iterrows():
         if row.phase in ("standing_rest", "rest"):
             level = rest_w
@@ -180,14 +281,4 @@ def session_breaths(
             levels[row.condition] = net
             level = gross_w(p, net)
         segments.append((row.start_s, row.start_s + row.duration_s, level))
-    df = simulate_breaths(segments, p.body_mass_kg, np.random.default_rng([int(seed), p.index, 0xB4]),
-                          initial_power_w=rest_w, tau_s=METABOLIC_TAU_S * time_scale,
-                          interval_s=BREATH_INTERVAL_S * time_scale,
-                          drift_tau_s=BREATH_DRIFT_TAU_S * time_scale)
-    for _, row in schedule[schedule.measured].iterrows():
-        name = REST if row.phase == "standing_rest" else row.condition
-        sel = (df.time_s > row.start_s) & (df.time_s <= row.start_s + row.duration_s)
-        part = df[sel].copy()
-        part.attrs = dict(df.attrs)
-        write_breath_csv(part, L.trial_dir(root, p.participant, name) / L.BREATH_FILE)
-    return levels
+    return segments, levels
