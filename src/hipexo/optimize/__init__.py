@@ -1,0 +1,34 @@
+"""Human-in-the-loop optimisation of the assistance profile (DESIGN §14, docs/optimize.md).
+
+space (bounds, ordering) -> optimisers behind one ask/tell interface (cmaes, bayes,
+baselines) -> bouts (evaluation time) -> transition (the per-bout metabolic estimate) ->
+loop (one session, any measurement source) with virtual (the fast virtual participant) and
+live (the real-time runtime) measurement sources -> benchmark (cohort x seeds x optimisers).
+"""
+
+from __future__ import annotations
+
+from hipexo.errors import InputError
+
+OPTIMIZERS = ("cma", "bo", "grid", "random", "bo-nodrift")
+
+
+def make_optimizer(name: str, space, seed: int = 0):
+    """The optimiser called `name` (see OPTIMIZERS) over `space`."""
+    from hipexo.optimize.baselines import Grid, RandomSearch
+    from hipexo.optimize.bayes import BayesOpt
+    from hipexo.optimize.cmaes import CmaEs
+
+    if name == "cma":
+        return CmaEs(space, seed)
+    if name == "bo":
+        return BayesOpt(space, seed)
+    if name == "bo-nodrift":
+        opt = BayesOpt(space, seed, drift=False)
+        opt.name = "bo-nodrift"
+        return opt
+    if name == "grid":
+        return Grid(space, seed)
+    if name == "random":
+        return RandomSearch(space, seed)
+    raise InputError(f"unknown optimizer {name!r}; choose from {', '.join(OPTIMIZERS)}")
