@@ -247,19 +247,13 @@ BREATH_TAU_MEDIAN_RATIO = 1.12
 BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
 BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
 # --- human-in-the-loop optimisation [DESIGN §14; choice unless a source is named] -----------
-# Search bounds when the participant model gives none: onset/peak/end in % stride (an onset
-# above 100 wraps past heel strike), magnitude in Nm/kg. Wide around the paper's grid
-# (onset 90, peak 17, end 21-49 %, 0.06-0.12 Nm/kg) and Ding et al. 2018's personal timings.
-OPTIMIZE_BOUNDS = {
-    "onset_pct": (75.0, 105.0),
-    "peak_pct": (5.0, 35.0),
-    "end_pct": (20.0, 60.0),
-    "magnitude_nm_per_kg": (0.0, 0.20),
-}
+# Search bounds: the participant model's deliverable box (an onset bound above 100 would wrap
+# past heel strike; the rise from onset to peak wraps at 100 % in this box already).
+OPTIMIZE_BOUNDS = LANDSCAPE_BOUNDS
 OPTIMIZE_MIN_SPAN_PCT = 4.0  # rise and fall each at least this long (the paper's shortest fall: 21-17 %)
 OPTIMIZE_BOUT_S = 120.0  # fixed bout length (Ding 2018, Zhang 2017: 2 min per condition)
 OPTIMIZE_ADAPTIVE_BOUT_S = (60.0, 180.0)  # adaptive bouts: shortest and longest [Martin & Collins]
-OPTIMIZE_BASELINE_S = 180.0  # Power-Off bout that opens a session (the reference of the change)
+OPTIMIZE_BASELINE_S = 120.0  # Power-Off bout that opens a session (the reference of the change; 2 min: ~1.5 % SE)
 OPTIMIZE_REMEASURE_EVERY = 4  # re-measure the incumbent after every this many new candidates
 OPTIMIZE_GRID_BOUT_S = 240.0  # the paper's grid baseline: ten 4-minute conditions [issue 11]
 OPTIMIZE_CMA_SIGMA0 = 0.25  # initial CMA-ES step, fraction of each parameter's range [Zhang 2017: ~1/4]

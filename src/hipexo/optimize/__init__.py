@@ -10,23 +10,19 @@ from __future__ import annotations
 
 from hipexo.errors import InputError
 
-OPTIMIZERS = ("cma", "bo", "grid", "random", "bo-nodrift")
+OPTIMIZERS = ("cma", "bo", "grid", "random")
 
 
-def make_optimizer(name: str, space, seed: int = 0):
-    """The optimiser called `name` (see OPTIMIZERS) over `space`."""
+def make_optimizer(name: str, space, seed: int = 0, **options):
+    """The optimiser called `name` (see OPTIMIZERS) over `space`; `options` go to its class."""
     from hipexo.optimize.baselines import Grid, RandomSearch
     from hipexo.optimize.bayes import BayesOpt
     from hipexo.optimize.cmaes import CmaEs
 
     if name == "cma":
-        return CmaEs(space, seed)
+        return CmaEs(space, seed, **options)
     if name == "bo":
-        return BayesOpt(space, seed)
-    if name == "bo-nodrift":
-        opt = BayesOpt(space, seed, drift=False)
-        opt.name = "bo-nodrift"
-        return opt
+        return BayesOpt(space, seed, **options)
     if name == "grid":
         return Grid(space, seed)
     if name == "random":

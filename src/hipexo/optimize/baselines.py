@@ -5,7 +5,8 @@
 benchmark), in an order shuffled by the seed (the paper randomised its blocks); the
 incumbent is the condition with the lowest estimate, as a grid study would pick it. Grid
 levels of parameters outside the search space are taken from the space's fixed values;
-levels outside the bounds are clipped onto them.
+run it in `grid_space(space)`, which widens the bounds to hold every level (otherwise levels
+outside the bounds are clipped onto them).
 
 `RandomSearch` draws uniformly from the feasible set; the incumbent is the lowest estimate.
 """
@@ -17,6 +18,22 @@ import numpy as np
 from hipexo.config import defaults as D
 from hipexo.optimize.base import Optimizer
 from hipexo.optimize.space import Space
+
+
+_GRID_LEVELS = {"onset_pct": (D.ONSET_PCT,), "peak_pct": (D.PEAK_PCT,),
+                "end_pct": D.END_TIMING_LEVELS_PCT, "magnitude_nm_per_kg": D.MAGNITUDE_LEVELS_NM_PER_KG}
+
+
+def grid_space(space: Space) -> Space:
+    """`space` with its bounds widened to hold the paper's grid (its end timings 21-49 % lie
+    partly below the participant model's box): the grid is run as the paper ran it."""
+    lo, hi = space.lo.copy(), space.hi.copy()
+    for j, n in enumerate(space.names):
+        vals = np.array(_GRID_LEVELS[n], dtype=float)
+        if n != "magnitude_nm_per_kg":  # timings: the unwrapped value nearest the bounds
+            vals = np.where(vals + 100.0 <= hi[j], vals + 100.0, vals)
+        lo[j], hi[j] = min(lo[j], vals.min()), max(hi[j], vals.max())
+    return Space(space.names, lo, hi, dict(space.fixed), space.min_span_pct)
 
 
 def paper_grid(space: Space) -> list[np.ndarray]:

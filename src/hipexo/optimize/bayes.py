@@ -47,13 +47,17 @@ class BayesOpt(Optimizer):
     learns_from_remeasure = True
 
     def __init__(self, space: Space, seed: int = 0, n_initial: int = D.OPTIMIZE_BO_INITIAL,
-                 drift: bool = True) -> None:
+                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
+                 start_at_anchor: bool = False) -> None:
         super().__init__(space, seed)
         self.n_initial = int(n_initial)
         self.drift = bool(drift)
+        self.local_sd = float(local_sd)
+        self.n_global = int(n_global)
         sobol = qmc.Sobol(space.dim, scramble=True, seed=self.seed)
         pts = sobol.random(64)
-        self._design = [p for p in pts if space.feasible(p)][: self.n_initial]
+        first = [space.anchor()] if start_at_anchor else []
+        self._design = (first + [p for p in pts if space.feasible(p)])[: self.n_initial]
         if len(self._design) < self.n_initial:
             self._design += list(space.sample(np.random.default_rng([self.seed, 7]),
                                               self.n_initial - len(self._design)))
@@ -134,11 +138,11 @@ class BayesOpt(Optimizer):
         return cands[int(np.argmax(aei))]
 
     def _candidates(self, rng: np.random.Generator) -> np.ndarray:
-        sob = qmc.Sobol(self.space.dim, scramble=True, seed=rng).random(1024)
+        sob = qmc.Sobol(self.space.dim, scramble=True, seed=rng).random(self.n_global)
         X = np.array(self.X)
         order = np.argsort(np.array(self.y))[:5]
         local = X[order][rng.integers(0, len(order), 512)]
-        local = np.clip(local + rng.normal(0.0, 0.08, local.shape), 0.0, 1.0)
+        local = np.clip(local + rng.normal(0.0, self.local_sd, local.shape), 0.0, 1.0)
         pts = np.vstack([sob, local])
         return pts[self.space.feasible_many(pts)]
 

@@ -7,7 +7,8 @@ fitted once on the twin: 20-s twin trials (`hipexo.twin.trial.run_trial`) at a S
 over the default search bounds plus the paper's grid, the delivered onset, peak, end and
 magnitude measured from each trial's stride-averaged actual torque (right leg), and a
 quadratic polynomial in the four desired parameters fitted to each delivered-minus-desired
-offset by least squares. `python -m hipexo.optimize.delivery` refits it and rewrites
+offset by least squares, in the coordinates (onset, rise = peak - onset, fall = end - peak,
+magnitude), all modulo the stride. `python -m hipexo.optimize.delivery` refits it and rewrites
 `delivery_map.json` (SIMULATED: a property of the twin, not of a device); its residual SD is
 stored beside the coefficients. Live sessions measure the delivered profile from their own
 log instead (`delivered_from_log`).
@@ -33,21 +34,25 @@ MAP_FILE = Path(__file__).with_name("delivery_map.json")
 _ORDER = ("onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg")
 
 
+_SCALE = np.array([30.0, 50.0, 50.0, 0.3])  # onset, rise, fall (% stride), magnitude (Nm/kg)
+
+
 def _features(v: np.ndarray) -> np.ndarray:
-    """Quadratic features of (n, 4) desired (unwrapped onset, peak, end, magnitude)."""
-    lo = np.array([b[0] for b in D.OPTIMIZE_BOUNDS.values()])
-    hi = np.array([b[1] for b in D.OPTIMIZE_BOUNDS.values()])
-    z = (v - lo) / (hi - lo) * 2.0 - 1.0
+    """Quadratic features of (n, 4) (signed onset, rise, fall, magnitude)."""
+    z = v / _SCALE
     cols = [np.ones(len(z))] + [z[:, i] for i in range(4)]
     cols += [z[:, i] * z[:, j] for i in range(4) for j in range(i, 4)]
     return np.column_stack(cols)
 
 
+def _shape(onset: float, peak: float, end: float, mag: float) -> np.ndarray:
+    """(signed onset in [-50, 50) % stride, rise, fall, magnitude): the map's coordinates."""
+    return np.array([(onset + 50.0) % 100.0 - 50.0, (peak - onset) % 100.0,
+                     (end - peak) % 100.0, mag])
+
+
 def _unwrapped(p: ProfileParams) -> np.ndarray:
-    onset = p.onset_pct if p.onset_pct >= 50.0 else p.onset_pct + 100.0
-    peak = onset + (p.peak_pct - p.onset_pct) % 100.0 - 100.0
-    end = peak + (p.end_pct - p.peak_pct) % 100.0
-    return np.array([onset, peak, end, p.magnitude_nm_per_kg])
+    return _shape(p.onset_pct, p.peak_pct, p.end_pct, p.magnitude_nm_per_kg)
 
 
 def rise_fit_onset(mean_nm: np.ndarray) -> float:
@@ -75,7 +80,8 @@ def rise_fit_onset(mean_nm: np.ndarray) -> float:
 
 
 def delivered_from_curve(mean_nm: np.ndarray, mass_kg: float) -> dict[str, float]:
-    """Delivered onset, peak, end (% stride, unwrapped) and magnitude (Nm/kg) of one curve."""
+    """Delivered onset, peak, end (% stride; onset may be < 0, end > 100) and magnitude
+    (Nm/kg) of one stride-averaged torque curve."""
     from hipexo.analysis.tracking import end_timing_fall_fit
 
     m = np.asarray(mean_nm, dtype=float)
@@ -113,11 +119,7 @@ def measure_on_twin(p: ProfileParams, seed: int = 0, duration_s: float = 20.0) -
     hs = r.heel_strikes_s["r"]
     curves = time_normalise(r.signals["t_s"], r.signals["actual_torque_nm_r"], hs)
     curves = curves[r.stride_mask["r"]]
-    out = delivered_from_curve(curves.mean(axis=0), cc.body_mass_kg)
-    des = _unwrapped(p)
-    for i, f in enumerate(_ORDER[:3]):  # unwrap next to the desired value
-        out[f] = des[i] + ((out[f] - des[i] + 50.0) % 100.0 - 50.0)
-    return out
+    return delivered_from_curve(curves.mean(axis=0), cc.body_mass_kg)
 
 
 class DeliveryMap:
@@ -130,12 +132,9 @@ class DeliveryMap:
 
     def __call__(self, p: ProfileParams) -> ProfileParams:
         des = _unwrapped(p)
-        out = des + _features(des[None, :])[0] @ self.coef
-        onset, peak, end, mag = out
-        rise = max(peak - onset, 1.0)
-        fall = max(end - peak, 1.0)
-        if rise + fall > 99.0:
-            fall = 99.0 - rise
+        onset, rise, fall, mag = des + _features(des[None, :])[0] @ self.coef
+        rise = float(np.clip(rise, 1.0, 98.0))
+        fall = float(np.clip(fall, 1.0, 99.0 - rise))
         onset = onset % 100.0
         return ProfileParams(onset_pct=onset, peak_pct=(onset + rise) % 100.0,
                              end_pct=(onset + rise + fall) % 100.0,
@@ -144,7 +143,7 @@ class DeliveryMap:
     @classmethod
     def fit(cls, desired: list[ProfileParams], delivered: list[dict]) -> DeliveryMap:
         V = np.array([_unwrapped(p) for p in desired])
-        Y = np.array([[d[f] for f in _ORDER] for d in delivered]) - V
+        Y = np.array([_shape(*(d[f] for f in _ORDER)) for d in delivered]) - V
         F = _features(V)
         coef, *_ = np.linalg.lstsq(F, Y, rcond=None)
         resid = Y - F @ coef
@@ -155,7 +154,7 @@ class DeliveryMap:
         path.write_text(json.dumps({
             "label": D.SIMULATED_LABEL, "what": "desired -> delivered profile on the twin",
             "command": "python -m hipexo.optimize.delivery", "coef": self.coef.tolist(),
-            "resid_sd": dict(zip(_ORDER, self.resid_sd.tolist(), strict=True)), **self.meta,
+            "resid_sd": dict(zip(("onset_pct", "rise_pct", "fall_pct", "magnitude_nm_per_kg"), self.resid_sd.tolist(), strict=True)), **self.meta,
         }, indent=1) + "\n")
         return path
 
@@ -163,11 +162,11 @@ class DeliveryMap:
 @lru_cache(maxsize=1)
 def load_map(path: str = str(MAP_FILE)) -> DeliveryMap:
     d = json.loads(Path(path).read_text())
-    return DeliveryMap(np.array(d["coef"]), np.array([d["resid_sd"][f] for f in _ORDER]),
+    return DeliveryMap(np.array(d["coef"]), np.array(list(d["resid_sd"].values())),
                        {k: d[k] for k in ("n_trials",) if k in d})
 
 
-def design(n: int = 48, seed: int = 0) -> list[ProfileParams]:
+def design(n: int = 96, seed: int = 0) -> list[ProfileParams]:
     """The fitting design: Sobol points of the default bounds (feasible ones) + the paper's grid."""
     from hipexo.optimize.baselines import paper_grid
     from hipexo.optimize.space import Space
@@ -176,8 +175,8 @@ def design(n: int = 48, seed: int = 0) -> list[ProfileParams]:
     rng = np.random.default_rng(seed)
     pts = list(space.sample(rng, n)) + paper_grid(space)
     out = [space.profile(x) for x in pts]
-    # below ~0.02 Nm/kg the delivered timing is lost in the noise: fit on measurable torque
-    return [p.model_copy(update={"magnitude_nm_per_kg": max(p.magnitude_nm_per_kg, 0.02)})
+    # below ~0.05 Nm/kg (3 Nm) the delivered timing is lost in the noise: fit on measurable torque
+    return [p.model_copy(update={"magnitude_nm_per_kg": max(p.magnitude_nm_per_kg, 0.05)})
             for p in out]
 
 

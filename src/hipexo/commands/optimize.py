@@ -1,0 +1,194 @@
+"""`hipexo optimize`: human-in-the-loop optimisation of the assistance profile.
+
+Three modes (docs/optimize.md):
+
+* virtual (default): `--participant P03 --seed S`, a landscape participant (SIMULATED) walked
+  bout by bout at the delivered level, as fast as the physics allows;
+* live: `--device sim|udp://HOST:PORT`, the real-time runtime of `hipexo run`, the profile
+  changed through the control process's mailbox (stride boundary, cross-fade), breaths from
+  the twin's stream (`--breaths twin`, SIMULATED) or a growing gas-export file (`--breaths FILE`);
+* benchmark: `--cohort N --seeds K --optimizer cma,bo,grid,random`, every run in parallel.
+
+After every bout `evaluations.csv`, `session.json` and `optimize_progress.json` are on disk;
+`--resume DIR` continues a session where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from hipexo.commands.common import JSON_OPTION, OUT_OPTION, SIMULATED_LABEL, emit, jsonable, out_dir
+from hipexo.config import defaults as D
+from hipexo.errors import InputError
+
+
+def _participant(name: str, cohort_seed: int):
+    from hipexo.twin.landscape import make_landscape_cohort
+
+    text = name.strip().upper().removeprefix("P")
+    try:
+        k = int(text)
+    except ValueError:
+        raise InputError(f"--participant must look like P03 or 3, got {name!r}") from None
+    n = max(D.COHORT_N, k)
+    if k < 1:
+        raise InputError(f"--participant must be 1 or more, got {name!r}")
+    return make_landscape_cohort(n, cohort_seed)[k - 1]
+
+
+def _space(params: str, bounds: str | None, fixed: dict, ceiling: float, grid: bool = False):
+    from hipexo.optimize.baselines import grid_space
+    from hipexo.optimize.space import Space, parse_bounds, parse_params
+
+    names = parse_params(params)
+    fx = {k: v for k, v in fixed.items() if v is not None}
+    space = Space.build(names, parse_bounds(bounds), fx, mag_ceiling_nm_per_kg=ceiling)
+    return grid_space(space) if grid else space
+
+
+def optimize(
+    participant: str = typer.Option("P01", "--participant", help="Virtual participant (P01...)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the optimiser and the breath noise."),
+    cohort_seed: int = typer.Option(0, "--cohort-seed", help="Seed of the virtual cohort."),
+    optimizer: str = typer.Option("bo", "--optimizer", help="cma, bo, grid or random (a list with --cohort)."),
+    params: str = typer.Option("onset,peak,end,mag", "--params", help="Parameters to optimise (any subset)."),
+    bounds: str = typer.Option(None, "--bounds", help="e.g. end=40:65,mag=0.05:0.25 [participant model's box]."),
+    onset: float = typer.Option(None, "--onset", help="Fixed onset, % stride [90]."),
+    peak: float = typer.Option(None, "--peak", help="Fixed peak timing, % stride [17]."),
+    end_timing: float = typer.Option(None, "--end-timing", help="Fixed end timing, % stride [44.6]."),
+    magnitude: float = typer.Option(None, "--magnitude", help="Fixed magnitude, Nm/kg [0.11]."),
+    mag_max: float = typer.Option(None, "--mag-max", help="Magnitude ceiling, Nm/kg [the device's: fuse x lever / mass]."),
+    mass: float = typer.Option(None, "--mass", help="Body mass, kg [the participant's; 65.3 live]."),
+    budget_min: float = typer.Option(30.0, "--budget-min", help="Walking time, min (baseline included)."),
+    bout_s: float = typer.Option(D.OPTIMIZE_BOUT_S, "--bout-s", help="Bout length, s (adaptive: the first)."),
+    bout_policy: str = typer.Option("fixed", "--bout-policy", help="fixed or adaptive."),
+    baseline_s: float = typer.Option(D.OPTIMIZE_BASELINE_S, "--baseline-s", help="Power-Off baseline bout, s."),
+    adaptation: str = typer.Option("remeasure", "--adaptation", help="remeasure (the incumbent, and BO models drift) or none."),
+    resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
+    device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
+    breaths: str = typer.Option(None, "--breaths", help="Live: twin (SIMULATED) or a growing gas-export file."),
+    gas_offset_s: float = typer.Option(0.0, "--gas-offset-s", help="Live: file time at the run's start, s."),
+    gas_timeout_s: float = typer.Option(D.OPTIMIZE_GAS_TIMEOUT_S, "--gas-timeout-s", help="Live: safe stop when the file stops growing this long, s."),
+    rest: float = typer.Option(None, "--rest-w-per-kg", help="Live, file: standing rest, W/kg [1.4]."),
+    cohort: int = typer.Option(None, "--cohort", help="Benchmark: number of virtual participants."),
+    seeds: int = typer.Option(1, "--seeds", help="Benchmark: seeds per participant."),
+    workers: int = typer.Option(D.STUDY_WORKERS, "--workers", help="Benchmark: local processes."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Benchmark: Dask scheduler address."),
+    out: Path = OUT_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Find the wearer's best onset, peak, end and magnitude while they walk."""
+    from hipexo.optimize import OPTIMIZERS
+    from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.loop import LoopConfig
+
+    names = [n.strip() for n in optimizer.split(",") if n.strip()]
+    for n in names:
+        if n not in OPTIMIZERS:
+            raise InputError(f"unknown optimizer {n!r}; choose from {', '.join(OPTIMIZERS)}")
+    if not 1.0 <= budget_min <= 24 * 60:
+        raise InputError(f"--budget-min must be 1-1440, got {budget_min:g}")
+    policy = BoutPolicy(bout_policy, bout_s)
+    fixed = {"onset_pct": onset, "peak_pct": peak, "end_pct": end_timing, "magnitude_nm_per_kg": magnitude}
+    if cohort is not None:
+        return _benchmark(cohort, seeds, names, params, budget_min, policy, adaptation, workers,
+                          scheduler, out, as_json)
+    if len(names) != 1:
+        raise InputError("--optimizer takes one name outside --cohort")
+    folder = out_dir("optimize", resume if resume is not None else out)
+    settings = {
+        "participant": participant, "seed": seed, "cohort_seed": cohort_seed, "optimizer": names[0],
+        "params": params, "bounds": bounds, "fixed": fixed, "mag_max": mag_max, "mass": mass,
+        "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
+        "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "breaths": breaths,
+        "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
+    }
+    from hipexo.optimize import store
+
+    rows = []
+    if resume is not None:
+        stored = store.read_session(resume)
+        settings = {**stored, "budget_s": max(stored["budget_s"], budget_min * 60.0)}
+        rows = store.read_rows(resume)
+    if settings["device"] is not None:
+        from hipexo.optimize.live import run_live
+
+        result = run_live(settings, folder, rows)
+    else:
+        result = _virtual(settings, folder, rows)
+    emit(result, as_json, f"hipexo optimize ({SIMULATED_LABEL})" if result["simulated"] else "hipexo optimize")
+
+
+def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
+    from threadpoolctl import threadpool_limits
+
+    from hipexo.optimize import make_optimizer, store
+    from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.loop import LoopConfig, run_session
+    from hipexo.optimize.report import convergence_figure, session_summary
+    from hipexo.optimize.space import device_ceiling_nm_per_kg
+    from hipexo.optimize.virtual import VirtualSource
+
+    p = _participant(s["participant"], s["cohort_seed"])
+    if s.get("mass") is not None:
+        raise InputError("--mass applies to live mode; a virtual participant has its own mass")
+    ceiling = s["mag_max"] if s["mag_max"] is not None else device_ceiling_nm_per_kg(p.base.body_mass_kg)
+    if s["mag_max"] is not None and s["mag_max"] > device_ceiling_nm_per_kg(p.base.body_mass_kg) + 1e-12:
+        raise InputError(f"--mag-max {s['mag_max']:g} Nm/kg is above the device ceiling "
+                         f"{device_ceiling_nm_per_kg(p.base.body_mass_kg):.3g} Nm/kg")
+    space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
+    cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
+    opt = make_optimizer(s["optimizer"], space, s["seed"])
+    if s["optimizer"] == "bo" and s["adaptation"] == "none":
+        opt.drift = False
+    source = VirtualSource(p, s["seed"])
+    store.write_session(folder, {**s, "space": space.describe(), "simulated": True,
+                                 "label": D.SIMULATED_LABEL})
+
+    def on_row(rs):
+        store.write_rows(folder, rs, simulated=True)
+        store.write_progress(folder, rs, simulated=True)
+
+    with threadpool_limits(1):
+        rows, ending = run_session(space, opt, source, cfg, rows, on_row=on_row)
+    extra = {**source.summary(), "participant": p.base.participant, "optimizer": s["optimizer"],
+             "out": folder}
+    convergence_figure(rows, folder / "convergence.png",
+                       f"hipexo optimize {s['optimizer']} on {p.base.participant} (seed {s['seed']})",
+                       extra["achievable_change_pct"], extra["paper_best_change_pct"])
+    summary = session_summary(rows, True, ending, extra)
+    (folder / "summary.json").write_text(json.dumps(jsonable(summary), indent=1) + "\n")
+    (folder / "incumbent.json").write_text(json.dumps(jsonable(summary["best"]), indent=1) + "\n")
+    return summary
+
+
+def _benchmark(n, seeds, names, params, budget_min, policy, adaptation, workers, scheduler, out,
+               as_json) -> None:
+    import pandas as pd
+
+    from hipexo.optimize.benchmark import run_benchmark, tasks_for
+    from hipexo.optimize.report import benchmark_figure
+    from hipexo.optimize.space import parse_params
+
+    if not 1 <= n <= 200 or not 1 <= seeds <= 100:
+        raise InputError("--cohort must be 1-200 and --seeds 1-100")
+    parse_params(params)
+    adaptations = tuple(a.strip() for a in adaptation.split(","))
+    folder = out_dir("optimize", out)
+    tasks = tasks_for(n, seeds, names, budget_min * 60.0, bout_s=policy.bout_s, policy=policy.kind,
+                      adaptations=adaptations, params=tuple(p.strip() for p in params.split(",")))
+    result = run_benchmark(tasks, workers=workers, scheduler=scheduler)
+    runs = pd.DataFrame([{k: v for k, v in r.items() if k != "trajectory"} for r in result["runs"]])
+    (folder / "benchmark_runs.csv").write_text(f"# {SIMULATED_LABEL}\n" + runs.to_csv(index=False))
+    benchmark_figure(result, folder / "benchmark.png")
+    summary = {"optimizers": result["optimizers"], "cohort": n, "seeds": seeds,
+               "budget_min": budget_min, "wall_s": result["wall_s"],
+               "simulated_walking_s": result["simulated_walking_s"],
+               "speedup": result["speedup"], "simulated": True, "label": SIMULATED_LABEL,
+               "out": folder}
+    (folder / "benchmark.json").write_text(json.dumps(jsonable(summary), indent=1) + "\n")
+    emit(summary, as_json, f"hipexo optimize benchmark ({SIMULATED_LABEL})")
