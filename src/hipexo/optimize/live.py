@@ -1,0 +1,288 @@
+"""Live optimisation through the real-time runtime of `hipexo run`.
+
+The 1 kHz control process runs exactly as in `hipexo run` (`supervise`: fuse, faults,
+ramp-down, HDF5 log). This process's optimisation thread asks for each bout's profile through
+the supervisor's profile mailbox (`block.mailbox("supervisor")`); the control process applies
+it at the right leg's next heel strike through the controller's cross-fade and answers with
+the time it took effect, which is the bout's transition time t0 for the fit. The bout lasts
+until the run's clock (the newest log row) passes t0 + bout; then its breaths are fitted.
+
+Breath sources: ``twin`` (SIMULATED: the landscape participant's breaths for the delivered
+profile, the delivered profile from the twin's desired -> delivered map; after the run the
+table gets the delivered profile measured from the log itself), or a gas analyser's export
+that grows while it records (generic CSV or Cosmed, read with `hipexo.io.gas.read_gas_file`
+each second; its time axis is the file's minus `--gas-offset-s`). A file that stops growing
+for `--gas-timeout-s` ends the session safely (ramp-down, everything on disk, one line).
+
+Any fault of the controller (fuse, sensor, remote stop, heartbeat), a Ctrl-C (the supervisor's
+ramp-down) or the device going silent ends the session the same way: the rows so far stay on
+disk and `--resume DIR` continues.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hipexo.config import defaults as D
+from hipexo.control.config import ProfileParams
+from hipexo.errors import InputError
+from hipexo.optimize.loop import Measurement, SessionEnded
+from hipexo.optimize.transition import estimate_bout, power_from_breaths
+
+
+class TwinBreaths:
+    """SIMULATED breaths of a landscape participant for the profile being walked."""
+
+    simulated = True
+
+    def __init__(self, participant, seed: int, folder: Path) -> None:
+        from hipexo.optimize.virtual import VirtualSource
+
+        self.v = VirtualSource(participant, seed)
+        self.path = folder / "breaths.csv"
+        self.mass_kg = participant.base.body_mass_kg
+        self.rest_w_per_kg = participant.base.rest_w_per_kg
+
+    def bout(self, desired, t0: float, t1: float, index: int, alive):
+        """(estimate, truth, state, delivered) of the bout walked from t0 to t1."""
+        self.v.t_s = t0  # the live clock: the bout starts at the applied change
+        m = self.v.measure(desired, t1 - t0, index)
+        return m.estimate, m.truth, m.state, m.delivered
+
+    def restore(self, state: dict) -> None:
+        self.v.restore(state)
+
+
+class FileBreaths:
+    """Breaths tailed from a growing gas-export file (not simulated unless the file says so)."""
+
+    def __init__(self, path: Path, offset_s: float, timeout_s: float, mass_kg: float,
+                 rest_w_per_kg: float) -> None:
+        if not Path(path).is_file():
+            raise InputError(f"--breaths {path}: no such file")
+        self.path = Path(path)
+        self.offset_s = float(offset_s)
+        self.timeout_s = float(timeout_s)
+        self.mass_kg = float(mass_kg)
+        self.rest_w_per_kg = float(rest_w_per_kg)
+        self.simulated = False
+        self._size, self._grew = -1, time.monotonic()
+
+    def _read(self):
+        from hipexo.io.gas import read_gas_file
+
+        st = self.path.stat()
+        if st.st_size != self._size:
+            self._size, self._grew = st.st_size, time.monotonic()
+        try:
+            df = read_gas_file(self.path)
+        except InputError:
+            return None  # a row half written: read it again at the next poll
+        self.simulated = bool(df.attrs.get("simulated", False))
+        return df
+
+    def bout(self, desired, t0: float, t1: float, index: int, alive):
+        while True:
+            df = self._read()
+            if df is not None and len(df) and df["time_s"].iloc[-1] - self.offset_s >= t1:
+                break
+            if time.monotonic() - self._grew > self.timeout_s:
+                raise SessionEnded(f"breath file {self.path} stopped growing for {self.timeout_s:g} s: safe stop")
+            alive()
+            time.sleep(0.5)
+        t, power = power_from_breaths(df)
+        est = estimate_bout(t - self.offset_s, power, t0, t1, rest_w_per_kg=self.rest_w_per_kg,
+                            body_mass_kg=self.mass_kg)
+        return est, {}, {}, None
+
+    def restore(self, state: dict) -> None:
+        pass
+
+
+class LiveSource:
+    """Bouts walked on the real-time runtime; the profile changed through the mailbox."""
+
+    def __init__(self, block, breaths, stop_event: threading.Event) -> None:
+        from hipexo.runtime import shared as M
+
+        self.M = M
+        self.block = block
+        self.box = block.mailbox("supervisor")
+        self.breaths = breaths
+        self.stop_event = stop_event
+        self.simulated = getattr(breaths, "simulated", False)
+        self.changes: list[dict] = []
+
+    def _alive(self) -> float:
+        """The run's clock, s; SessionEnded when the control session ended or faulted."""
+        from hipexo.runtime.supervisor import status
+
+        M = self.M
+        c = self.block.control
+        if self.stop_event.is_set() or int(c[M.C_STATE]) in (M.DONE, M.FAILED):
+            raise SessionEnded(M.REASONS.get(int(c[M.C_REASON]), "") or "the control session ended")
+        if c[M.C_REASON]:
+            raise SessionEnded(M.REASONS.get(int(c[M.C_REASON]), "stopped"))
+        s = status(self.block)
+        for leg in ("r", "l"):
+            if s["legs"][leg]["fault"]:
+                raise SessionEnded(f"fault on the {'right' if leg == 'r' else 'left'} leg: "
+                                   f"{s['legs'][leg]['fault_reason']}")
+        return float(s["t_s"])
+
+    def measure(self, desired: ProfileParams | None, bout_s: float, index: int) -> Measurement:
+        p = desired if desired is not None else ProfileParams(magnitude_nm_per_kg=0.0)  # Power-Off
+        self._alive()
+        seq = self.box.request(p.onset_pct, p.peak_pct, p.end_pct, p.magnitude_nm_per_kg)
+        ans = None
+        t_wait = time.monotonic() + 5.0
+        while ans is None and time.monotonic() < t_wait:
+            ans = self.box.wait(seq, 0.1)
+            self._alive()
+        if ans is None:
+            raise SessionEnded("the control process did not apply the profile within 5 s")
+        if ans[2] != self.M.APPLIED:
+            raise SessionEnded(f"the control process rejected the profile {p.model_dump()}")
+        t0 = float(ans[1])
+        self.changes.append({"evaluation": index, "t_s": t0, **p.model_dump()})
+        while self._alive() < t0 + bout_s:
+            time.sleep(0.05)
+        est, truth, state, delivered = self.breaths.bout(desired, t0, t0 + bout_s, index, self._alive)
+        return Measurement(est, bout_s, delivered, truth, {**state, "t_s": t0 + bout_s})
+
+    def truth_of(self, desired):
+        return self.breaths.v.truth_of(desired) if hasattr(self.breaths, "v") else {}
+
+    def restore(self, state: dict) -> None:
+        if state:
+            self.breaths.restore(state)
+
+
+def profile_changes_in_log(signals: dict) -> list[dict]:
+    """Every change of the logged profile: its time, whether it fell on a right heel strike
+    (the stride % wraps at that tick) or while not assisting, and the largest tick-to-tick step
+    of the desired torque over the next stride (the cross-fade keeps it small)."""
+    end = signals["profile_end_pct"]
+    cols = [signals[f"profile_{k}"] for k in ("onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg")]
+    prof = np.column_stack(cols)
+    k = np.flatnonzero(np.any(np.diff(prof, axis=0) != 0, axis=1)) + 1
+    s = signals["stride_pct_r"]
+    tau = signals["desired_torque_nm_r"]
+    out = []
+    for i in k:
+        window = tau[max(i - 5, 0) : i + 1500]
+        out.append({
+            "t_s": float(signals["t_s"][i]),
+            "at_heel_strike": bool(s[i] < s[i - 1]),
+            "assisting": bool(signals["assist_on_r"][i - 1]),
+            "max_step_nm": float(np.max(np.abs(np.diff(window)))) if window.size > 1 else 0.0,
+            "end_pct": float(end[i]),
+        })
+    return out
+
+
+def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
+    """A live session (settings dict of `hipexo optimize`); returns the JSON summary."""
+    from hipexo.commands.common import jsonable
+    from hipexo.commands.configs import build_configs
+    from hipexo.commands.optimize import _participant, _space
+    from hipexo.optimize import make_optimizer, store
+    from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.loop import LoopConfig, run_session
+    from hipexo.optimize.report import convergence_figure, session_summary
+    from hipexo.optimize.space import device_ceiling_nm_per_kg
+    from hipexo.runtime import shared as M
+    from hipexo.runtime.session import SessionSpec
+    from hipexo.runtime.supervisor import result_dict, supervise
+
+    device = s["device"]
+    if device != "sim":
+        from hipexo.device.udp import parse_url
+
+        parse_url(device)
+    kind = s["breaths"] or ("twin" if device == "sim" else None)
+    if kind is None:
+        raise InputError("--device udp://... needs a breath source: --breaths twin or --breaths FILE")
+    participant = _participant(s["participant"], s["cohort_seed"]) if kind == "twin" else None
+    if kind == "twin" and s.get("mass") is not None:
+        raise InputError("--mass: the twin's breaths come from --participant, who has a mass")
+    mass = participant.base.body_mass_kg if participant is not None else (s.get("mass") or D.BODY_MASS_KG)
+    ceiling = device_ceiling_nm_per_kg(mass)
+    if s["mag_max"] is not None:
+        if s["mag_max"] > ceiling + 1e-12:
+            raise InputError(f"--mag-max {s['mag_max']:g} Nm/kg is above the device ceiling {ceiling:.3g} Nm/kg")
+        ceiling = s["mag_max"]
+    space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
+    cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
+    if kind == "twin":
+        breaths = TwinBreaths(participant, s["seed"], folder)
+    else:
+        breaths = FileBreaths(Path(kind), s["gas_offset_s"], s["gas_timeout_s"], mass,
+                              s["rest_w_per_kg"] or D.REST_METABOLIC_W_PER_KG)
+    opt = make_optimizer(s["optimizer"], space, s["seed"])
+    cc, tc = build_configs({}, {"mass": mass, "magnitude": 0.0}, "flags")  # opens at Power-Off
+    spec = SessionSpec(device=device, duration_s=None, controller=cc,
+                       twin=tc if device == "sim" else None, seed=s["seed"], rt_priority=50)
+    store.write_session(folder, {**s, "space": space.describe(), "simulated": breaths.simulated or device == "sim"})
+    stop = threading.Event()
+    result: dict = {"rows": rows, "ending": "stopped"}
+
+    def on_row(rs):
+        store.write_rows(folder, rs, simulated=breaths.simulated or device == "sim")
+        store.write_progress(folder, rs, simulated=breaths.simulated or device == "sim")
+
+    def worker(block, source):
+        try:
+            while int(block.control[M.C_STATE]) == M.READY:
+                time.sleep(0.01)
+            result["rows"], result["ending"] = run_session(space, opt, source, cfg, rows, on_row=on_row)
+        except BaseException as exc:  # noqa: BLE001 - reported below; the run must still stop
+            result["error"] = exc
+        finally:
+            block.request(M.RAMP)  # clean end: the controller's ramp-down, then the motor stops
+
+    threads = []
+
+    def on_start(block):
+        source = LiveSource(block, breaths, stop)
+        result["source"] = source
+        th = threading.Thread(target=worker, args=(block, source), daemon=True)
+        threads.append(th)
+        th.start()
+
+    run = supervise(spec, folder / "run.h5", on_start=on_start,
+                    config={"device": device, "controller": cc.model_dump(), "optimize": json.loads(json.dumps(s, default=str))})
+    stop.set()
+    for th in threads:
+        th.join(10.0)
+    if "error" in result:
+        raise result["error"]
+    rows = result["rows"]
+    from hipexo.runtime.logfile import read_log
+
+    signals, _ = read_log(run.log)
+    changes = profile_changes_in_log(signals)
+    simulated = bool(run.simulated or breaths.simulated)
+    extra = {"log": run.log, "stop_reason": run.stop_reason, "profile_changes": changes,
+             "runtime": result_dict(run), "optimizer": s["optimizer"], "out": folder}
+    if participant is not None:
+        extra.update(achievable_change_pct=participant.achievable_change_pct(),
+                     paper_best_change_pct=participant.paper_best_change_pct(),
+                     participant=participant.base.participant)
+    if len(rows) == 0:
+        raise InputError(f"the session ended before its first bout: {result['ending']}")
+    summary = session_summary(rows, simulated, result["ending"], extra)
+    summary["faults"] = run.faults
+    convergence_figure(rows, folder / "convergence.png", f"hipexo optimize {s['optimizer']} live ({device})",
+                       extra.get("achievable_change_pct"), extra.get("paper_best_change_pct"), simulated)
+    (folder / "summary.json").write_text(json.dumps(jsonable(summary), indent=1) + "\n")
+    if result["ending"] not in ("budget",) and "safe stop" in result["ending"]:
+        raise InputError(result["ending"])
+    return summary
+
