@@ -40,6 +40,7 @@ class Task:
     bout_s: float = D.OPTIMIZE_BOUT_S
     policy: str = "fixed"
     adaptation: str = "remeasure"
+    remeasure_every: int = D.OPTIMIZE_REMEASURE_EVERY
     params: tuple[str, ...] = ("onset", "peak", "end", "mag")
     extra: dict = field(default_factory=dict)  # {optimizer: keyword options of its class}
 
@@ -76,7 +77,7 @@ def run_task(task: Task) -> dict:
         bout = D.OPTIMIZE_GRID_BOUT_S if grid else task.bout_s
         budget = D.OPTIMIZE_BASELINE_S + 10 * bout if grid else task.budget_s
         cfg = LoopConfig(budget_s=budget, policy=BoutPolicy("fixed" if grid else task.policy, bout),
-                         adaptation=task.adaptation)
+                         adaptation=task.adaptation, remeasure_every=task.remeasure_every)
         opt = make_optimizer(task.optimizer, space, task.seed, **task.extra.get(task.optimizer, {}))
         if task.optimizer == "bo" and task.adaptation == "none":
             opt.drift = False

@@ -62,7 +62,7 @@ def write_rows(folder: Path, rows: list[dict], simulated: bool) -> Path:
         flat.append(r)
     df = pd.DataFrame(flat)
     head = f"# {SIMULATED_LABEL}\n" if simulated else ""
-    return write_atomic(folder / ROWS_FILE, head + df.to_csv(index=False, float_format="%.10g"))
+    return write_atomic(folder / ROWS_FILE, head + df.to_csv(index=False, float_format="%.17g"))
 
 
 def read_rows(folder: Path) -> list[dict]:

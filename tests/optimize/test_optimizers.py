@@ -1,0 +1,65 @@
+"""Each optimiser finds the minimum of a known noisy quadratic (the truth is analytic)."""
+
+import numpy as np
+import pytest
+
+from hipexo.optimize import make_optimizer
+from hipexo.optimize.baselines import grid_space, paper_grid
+from hipexo.optimize.space import Space
+
+SPACE = Space.build(["end", "mag"], {"end_pct": (35.0, 69.0), "magnitude_nm_per_kg": (0.0, 0.30)})
+X_STAR = np.array([0.62, 0.35])
+
+
+def f(x):
+    return 60.0 * float(np.sum((np.asarray(x) - X_STAR) ** 2)) - 20.0
+
+
+def drive(name, n, noise_sd, seed=4, **kw):
+    rng = np.random.default_rng(seed)
+    opt = make_optimizer(name, SPACE, seed, **kw)
+    for i in range(n):
+        x = opt.ask()
+        opt.tell(x, f(x) + rng.normal(0.0, noise_sd), noise_sd, i / n)
+    return opt.recommend()
+
+
+@pytest.mark.parametrize(("name", "n", "tol"), [("cma", 60, 0.12), ("bo", 18, 0.10), ("random", 80, 0.15)])
+def test_optimizer_finds_the_minimum_of_a_noisy_quadratic(name, n, tol):
+    best = drive(name, n, noise_sd=0.5)
+    # a wrong step (ascending, ignoring tell, recommending the last point) lands far away:
+    # the cube's corners are 0.5-0.7 from X_STAR
+    assert np.linalg.norm(best - X_STAR) < tol, best
+
+
+def test_bo_without_drift_also_finds_it():
+    best = drive("bo", 18, noise_sd=0.5, drift=False)
+    assert np.linalg.norm(best - X_STAR) < 0.10
+
+
+def test_grid_picks_the_best_of_the_papers_ten_conditions():
+    space = grid_space(SPACE)
+    pts = paper_grid(space)
+    assert len(pts) == 10  # 5 end timings x 2 magnitudes, none clipped away
+    ends = sorted({round(space.profile(x).end_pct, 6) for x in pts})
+    assert ends == [21.0, 28.0, 35.0, 42.0, 49.0]
+    opt = make_optimizer("grid", space, 0)
+    truth = {}
+    for _ in range(10):
+        x = opt.ask()
+        p = space.profile(x)
+        y = (p.end_pct - 40.0) ** 2 / 10.0 + 100.0 * (p.magnitude_nm_per_kg - 0.12) ** 2
+        truth[(p.end_pct, p.magnitude_nm_per_kg)] = y
+        opt.tell(x, y, 0.0)
+    assert opt.done
+    best = space.profile(opt.recommend())
+    assert (best.end_pct, best.magnitude_nm_per_kg) == min(truth, key=truth.get) == (42.0, 0.12)
+
+
+def test_cma_generations_are_told_to_pycma():
+    opt = make_optimizer("cma", SPACE, 1)
+    lam = opt.es.popsize
+    for _ in range(2 * lam):
+        x = opt.ask()
+        opt.tell(x, f(x), 0.0)
+    assert opt.es.countiter == 2  # two full generations went into pycma's update
