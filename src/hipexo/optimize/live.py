@@ -163,25 +163,37 @@ class LiveSource:
             self.breaths.restore(state)
 
 
-def profile_changes_in_log(signals: dict) -> list[dict]:
-    """Every change of the logged profile: its time, whether it fell on a right heel strike
-    (the stride % wraps at that tick) or while not assisting, and the largest tick-to-tick step
-    of the desired torque over the next stride (the cross-fade keeps it small)."""
-    end = signals["profile_end_pct"]
-    cols = [signals[f"profile_{k}"] for k in ("onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg")]
-    prof = np.column_stack(cols)
-    k = np.flatnonzero(np.any(np.diff(prof, axis=0) != 0, axis=1)) + 1
+def profile_changes_in_log(signals: dict, mass_kg: float) -> list[dict]:
+    """Every change of the logged profile (right leg), read back from the log: its time,
+    whether it fell on a right heel strike (the stride % wraps at that tick) while assisting,
+    and the cross-fade: at the change the desired torque is still the OLD profile's at that
+    phase (`fade_start_error_nm`), two strides later the NEW one's (`fade_end_error_nm`); a
+    switch without the fade would be off by the difference of the two profiles
+    (`profile_jump_nm`)."""
+    from hipexo.control.profile import profile_torque
+
+    keys = ("onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg")
+    prof = np.column_stack([signals[f"profile_{k}"] for k in keys])
+    changed = np.flatnonzero(np.any(np.diff(prof, axis=0) != 0, axis=1)) + 1
     s = signals["stride_pct_r"]
     tau = signals["desired_torque_nm_r"]
+    hs = np.flatnonzero(np.diff(s) < 0) + 1
+
+    def torque(row, phase):
+        return profile_torque(float(phase), row[0], row[1], row[2], row[3] * mass_kg)
+
     out = []
-    for i in k:
-        window = tau[max(i - 5, 0) : i + 1500]
+    for i in changed:
+        later = hs[hs > i + 50]  # the fade lasts one estimated stride: look a stride later still
+        j = int(later[1]) - 2 if later.size > 1 else i
         out.append({
             "t_s": float(signals["t_s"][i]),
             "at_heel_strike": bool(s[i] < s[i - 1]),
             "assisting": bool(signals["assist_on_r"][i - 1]),
-            "max_step_nm": float(np.max(np.abs(np.diff(window)))) if window.size > 1 else 0.0,
-            "end_pct": float(end[i]),
+            "fade_start_error_nm": float(abs(tau[i] - torque(prof[i - 1], s[i]))),
+            "fade_end_error_nm": float(abs(tau[j] - torque(prof[i], s[j]))),
+            "profile_jump_nm": float(abs(torque(prof[i], s[i]) - torque(prof[i - 1], s[i]))),
+            **{k: float(v) for k, v in zip(keys, prof[i], strict=True)},
         })
     return out
 
@@ -267,7 +279,7 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     from hipexo.runtime.logfile import read_log
 
     signals, _ = read_log(run.log)
-    changes = profile_changes_in_log(signals)
+    changes = profile_changes_in_log(signals, mass)
     simulated = bool(run.simulated or breaths.simulated)
     extra = {"log": run.log, "stop_reason": run.stop_reason, "profile_changes": changes,
              "runtime": result_dict(run), "optimizer": s["optimizer"], "out": folder}

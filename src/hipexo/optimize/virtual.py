@@ -11,8 +11,9 @@ from the same transition fit a real session uses. A bout of 2 min costs about a 
 
 The breath noise of each bout is drawn from a generator seeded by (seed, participant,
 evaluation), so a resumed session sees exactly the breaths an uninterrupted one would have.
-The ``true_*`` columns (change at the walked state, fully adapted, excess cost over the
-then-optimum) are for benchmarking only; the optimiser never sees them.
+The ``true_*`` columns (change at the walked state, fully adapted, and the excess cost: the
+bout's true net metabolic power above what the participant's optimum profile would have cost
+at the same state of training, times the bout's length) are for benchmarking only; the optimiser never sees them.
 """
 
 from __future__ import annotations
@@ -23,10 +24,10 @@ import numpy as np
 
 from hipexo.config.defaults import METABOLIC_TAU_S
 from hipexo.control.config import ProfileParams
-from hipexo.io.gas import breaths_from_table
+from hipexo.analysis.metabolic import metabolic_power_w
 from hipexo.optimize.delivery import DeliveryMap, load_map
 from hipexo.optimize.loop import Measurement
-from hipexo.optimize.transition import estimate_bout, power_from_breaths
+from hipexo.optimize.transition import estimate_bout
 from hipexo.twin.breath import simulate_breaths
 from hipexo.twin.participants import gross_w
 
@@ -60,15 +61,18 @@ class VirtualSource:
         t0, t1 = self.t_s, self.t_s + bout_s
         rng = np.random.default_rng([self.seed, base.index, int(index), 0xB0B])
         df = simulate_breaths([(t0, t1, level_w)], base.body_mass_kg, rng, initial_power_w=self.power_w)
-        t, power = power_from_breaths(breaths_from_table(df, "simulated breaths"))
+        # the generator's own columns (mL/min): no reader validation needed for its output
+        t = df["time_s"].to_numpy()
+        power = metabolic_power_w(df["vo2_ml_per_min"].to_numpy() / 60.0,
+                                  df["vco2_ml_per_min"].to_numpy() / 60.0)
         est = estimate_bout(t, power, t0, t1, rest_w_per_kg=base.rest_w_per_kg,
                             body_mass_kg=base.body_mass_kg)
         # truth, before the participant walks the bout (state at its middle)
-        opt_now = p.optimum(round(mid / 60.0) * 60.0)  # cached per minute of training
+        best = p.optimum(math.inf)  # cached in the participant
         truth = {
             "true_change_pct": p.change_pct(delivered, mid),
             "true_change_adapted_pct": p.change_pct(delivered, math.inf),
-            "true_excess_j_per_kg": (p.net_w_per_kg(delivered, mid) - p.net_w_per_kg(opt_now, mid)) * bout_s,
+            "true_excess_j_per_kg": (p.net_w_per_kg(delivered, mid) - p.net_w_per_kg(best, mid)) * bout_s,
         }
         p.walk(delivered, bout_s)
         self.power_w = level_w + (self.power_w - level_w) * math.exp(-bout_s / METABOLIC_TAU_S)

@@ -1,0 +1,68 @@
+"""Live optimisation through the real-time runtime (slow: minutes of real time; set
+HIPEXO_SLOW=1). The profile changes at least three times, every change at a right heel strike
+through the cross-fade (read back from the log), no fault, a clean end; also over the UDP
+bridge against `hipexo emulate` as a second process."""
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from hipexo.cli import main
+from hipexo.runtime.logfile import read_log
+
+pytestmark = pytest.mark.skipif(not os.environ.get("HIPEXO_SLOW"), reason="slow: set HIPEXO_SLOW=1")
+
+ARGS = ["--budget-min", "2", "--bout-s", "20", "--baseline-s", "20", "--participant", "P01", "--json"]
+
+
+def check(res, folder):
+    assert res["faults"] == []
+    changes = res["profile_changes"]
+    assert len(changes) >= 3
+    assert all(c["at_heel_strike"] and c["assisting"] for c in changes)
+    for c in changes:
+        # through the fade: at the change the torque is still the old profile's, one stride
+        # later the new one's (a switch without the fade would jump by profile_jump_nm)
+        assert c["fade_start_error_nm"] < 0.05
+        assert c["fade_end_error_nm"] < 0.05
+    assert max(c["profile_jump_nm"] for c in changes) > 0.5  # the test can tell
+    signals, attrs = read_log(folder / "run.h5")
+    assert attrs["complete"] and np.all(signals["fault_r"] == 0) and np.all(signals["fault_l"] == 0)
+    assert res["stop_reason"] in ("interrupted", "duration")  # the optimiser's clean ramp-down
+    assert res["simulated"] is True
+    assert res["ending"] == "budget"
+
+
+def test_live_on_the_twin(tmp_path, capsys):
+    code = main(["optimize", "--device", "sim", *ARGS, "--out", str(tmp_path)])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    check(json.loads(out.out), tmp_path)
+
+
+def test_live_over_the_udp_bridge_against_hipexo_emulate(tmp_path, capsys):
+    from hipexo.twin.landscape import make_landscape_cohort
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    mass = make_landscape_cohort(10, 0)[0].base.body_mass_kg
+    emu = subprocess.Popen([sys.executable, "-m", "hipexo", "emulate", "--port", str(port),
+                            "--duration", "400", "--mass", f"{mass:.6f}"],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(8.0)  # the emulator's imports and twin
+        code = main(["optimize", "--device", f"udp://127.0.0.1:{port}", "--breaths", "twin", *ARGS,
+                     "--out", str(tmp_path)])
+        out = capsys.readouterr()
+        assert code == 0, out.err
+        check(json.loads(out.out), tmp_path)
+    finally:
+        emu.terminate()
+        emu.wait(10)
