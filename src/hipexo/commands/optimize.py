@@ -83,7 +83,6 @@ def optimize(
     """Find the wearer's best onset, peak, end and magnitude while they walk."""
     from hipexo.optimize import OPTIMIZERS
     from hipexo.optimize.bouts import BoutPolicy
-    from hipexo.optimize.loop import LoopConfig
 
     names = [n.strip() for n in optimizer.split(",") if n.strip()]
     for n in names:

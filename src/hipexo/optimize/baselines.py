@@ -19,7 +19,6 @@ from hipexo.config import defaults as D
 from hipexo.optimize.base import Optimizer
 from hipexo.optimize.space import Space
 
-
 _GRID_LEVELS = {"onset_pct": (D.ONSET_PCT,), "peak_pct": (D.PEAK_PCT,),
                 "end_pct": D.END_TIMING_LEVELS_PCT, "magnitude_nm_per_kg": D.MAGNITUDE_LEVELS_NM_PER_KG}
 

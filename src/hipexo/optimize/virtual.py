@@ -22,9 +22,9 @@ import math
 
 import numpy as np
 
+from hipexo.analysis.metabolic import metabolic_power_w
 from hipexo.config.defaults import METABOLIC_TAU_S
 from hipexo.control.config import ProfileParams
-from hipexo.analysis.metabolic import metabolic_power_w
 from hipexo.optimize.delivery import DeliveryMap, load_map
 from hipexo.optimize.loop import Measurement
 from hipexo.optimize.transition import estimate_bout
