@@ -47,18 +47,15 @@ class BayesOpt(Optimizer):
     learns_from_remeasure = True
 
     def __init__(self, space: Space, seed: int = 0, n_initial: int = D.OPTIMIZE_BO_INITIAL,
-                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
-                 start_at_anchor: bool = False, recommend_anywhere: bool = False) -> None:
+                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024) -> None:
         super().__init__(space, seed)
         self.n_initial = int(n_initial)
         self.drift = bool(drift)
         self.local_sd = float(local_sd)
         self.n_global = int(n_global)
-        self.recommend_anywhere = bool(recommend_anywhere)
         sobol = qmc.Sobol(space.dim, scramble=True, seed=self.seed)
         pts = sobol.random(64)
-        first = [space.anchor()] if start_at_anchor else []
-        self._design = (first + [p for p in pts if space.feasible(p)])[: self.n_initial]
+        self._design = [p for p in pts if space.feasible(p)][: self.n_initial]
         if len(self._design) < self.n_initial:
             self._design += list(space.sample(np.random.default_rng([self.seed, 7]),
                                               self.n_initial - len(self._design)))
@@ -151,7 +148,5 @@ class BayesOpt(Optimizer):
         if len(self.y) < 2:
             return super().recommend()
         X = np.array(self.X)
-        if self.recommend_anywhere:  # the posterior mean's minimum over the feasible set
-            X = np.vstack([X, self._candidates(np.random.default_rng([self.seed, 13, len(self.y)]))])
         mu, _ = self.predict(X)
         return X[int(np.argmin(mu))]
