@@ -53,6 +53,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("run", "run", "run"),
     ("emulate", "emulate", "emulate"),
     ("optimize", "optimize", "optimize"),
+    ("participants", "participants", "participants"),
 ]
 
 

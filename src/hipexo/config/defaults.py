@@ -242,7 +242,7 @@ BOUT_ERROR_TABLE_PCT = {0.5: 31.0, 1.0: 10.0, 2.0: 4.5, 3.0: 2.0, 4.0: 1.0}
 #: 42 s x BREATH_TAU_MEDIAN_RATIO, plus an early fast component (below); the fixed-tau fit of
 #: short step-up bouts is then biased high, as published. The breath noise (BREATH_NOISE_CV
 #: 0.04, BREATH_DRIFT_CV 0.002 above) sets the long-bout error (1 % at 4 min).
-BREATH_TAU_CV = 0.12
+BREATH_TAU_CV = 0.20
 BREATH_TAU_MEDIAN_RATIO = 1.12
 BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
 BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
@@ -259,3 +259,13 @@ OPTIMIZE_GRID_BOUT_S = 240.0  # the paper's grid baseline: ten 4-minute conditio
 OPTIMIZE_CMA_SIGMA0 = 0.25  # initial CMA-ES step, fraction of each parameter's range [Zhang 2017: ~1/4]
 OPTIMIZE_BO_INITIAL = 5  # quasi-random (Sobol) evaluations before the GP proposes
 OPTIMIZE_GAS_TIMEOUT_S = 30.0  # a gas-export file that has not grown for this long: safe stop
+#: The paper's biomechanics models (§3.2, eq. 3-5; Mag Nm/kg, Tim %): the walker's response
+#: to assistance is built to reproduce their assistance terms [planted, twin.gait_kinetics].
+PAPER_HIP_MOMENT_MAG_TIM = -0.011  # Nm/kg per (Nm/kg %); intercept 0.361 Nm/kg
+PAPER_PRELOAD_MAG_TIM2 = 0.001  # W/kg per (Nm/kg %^2); intercept -1.759 W/kg
+PAPER_PUSH_OFF_MAG = 3.470  # W/kg per Nm/kg; intercept 1.873 W/kg
+PAPER_PUSH_OFF_MAG_TIM = -0.114  # W/kg per (Nm/kg %)
+#: Virtual study walkers: the mid-stance valley of each belt's vertical GRF is this much (body
+#: weights) deeper than the generator's ~0.83, i.e. ~0.7 BW, inside the normal range at
+#: 1.25 m/s [Winter 1991, choice]; it gives the preload burst room to shrink under assistance.
+WALKER_VALLEY_BW = 0.15
