@@ -298,6 +298,19 @@ BREATH_TAU_CV = 0.20
 BREATH_TAU_MEDIAN_RATIO = 1.12
 BREATH_FAST_FRACTION = 0.38  # share of each step in an early fast component [choice]
 BREATH_FAST_TAU_S = 10.0  # its time constant (cardiodynamic phase I lasts ~15-20 s) [choice]
+# --- human-in-the-loop optimisation [DESIGN §14; choice unless a source is named] -----------
+# Search bounds: the participant model's deliverable box (an onset bound above 100 would wrap
+# past heel strike; the rise from onset to peak wraps at 100 % in this box already).
+OPTIMIZE_BOUNDS = LANDSCAPE_BOUNDS
+OPTIMIZE_MIN_SPAN_PCT = 4.0  # rise and fall each at least this long (the paper's shortest fall: 21-17 %)
+OPTIMIZE_BOUT_S = 120.0  # fixed bout length (Ding 2018, Zhang 2017: 2 min per condition)
+OPTIMIZE_ADAPTIVE_BOUT_S = (60.0, 180.0)  # adaptive bouts: shortest and longest [Martin & Collins]
+OPTIMIZE_BASELINE_S = 120.0  # Power-Off bout that opens a session (the reference of the change; 2 min: ~1.5 % SE)
+OPTIMIZE_REMEASURE_EVERY = 4  # re-measure the incumbent after every this many new candidates
+OPTIMIZE_GRID_BOUT_S = 240.0  # the paper's grid baseline: ten 4-minute conditions [issue 11]
+OPTIMIZE_CMA_SIGMA0 = 0.25  # initial CMA-ES step, fraction of each parameter's range [Zhang 2017: ~1/4]
+OPTIMIZE_BO_INITIAL = 5  # quasi-random (Sobol) evaluations before the GP proposes
+OPTIMIZE_GAS_TIMEOUT_S = 30.0  # a gas-export file that has not grown for this long: safe stop
 #: The paper's biomechanics models (§3.2, eq. 3-5; Mag Nm/kg, Tim %): the walker's response
 #: to assistance is built to reproduce their assistance terms [planted, twin.gait_kinetics].
 PAPER_HIP_MOMENT_MAG_TIM = -0.011  # Nm/kg per (Nm/kg %); intercept 0.361 Nm/kg
