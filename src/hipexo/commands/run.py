@@ -76,6 +76,10 @@ def run(
     cpu: int = typer.Option(None, "--cpu", help="Pin the control loop to this CPU."),
     in_thread: bool = typer.Option(False, "--in-thread", help="Loop in a thread, not a process."),
     live: bool = typer.Option(True, "--live/--no-live", help="Live status in the terminal."),
+    console_on: bool = typer.Option(False, "--console", help="Serve the live console page (prints its address)."),
+    console_port: int = typer.Option(None, "--console-port", help="Console port [8770; 0 = any free]."),
+    console_host: str = typer.Option("127.0.0.1", "--console-host", help="Console address [loopback]."),
+    lsl: bool = typer.Option(False, "--lsl", help="Publish signals and markers on Lab Streaming Layer."),
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:
@@ -108,7 +112,10 @@ def run(
         seed=seed if seed is not None else int(file_cfg.get("seed", 0)), bind=bind,
         inject=inject, inject_at_s=inject_at, rt_priority=rt_priority or None, cpu=cpu,
     )  # fmt: skip
+    launcher = _console_launcher(console_on, console_port, console_host, lsl, in_thread, cc)
     folder = out_dir("run", out)
+    if launcher is not None:
+        launcher.actions_file = folder / "console_actions.jsonl"
     config_dump = {"device": device, "duration_s": duration, "controller": cc.model_dump(),
                    "twin": tc.model_dump() if device == "sim" else None}  # fmt: skip
 
@@ -123,16 +130,51 @@ def run(
             def on_status(s):
                 view.update(_live_view(s, duration, device), refresh=True)
 
-            result = supervise(spec, folder / "run.h5", in_thread=in_thread,
-                               on_status=on_status, config=config_dump)  # fmt: skip
+            result = _supervise(supervise, launcher, spec, folder / "run.h5",
+                                in_thread=in_thread, on_status=on_status, config=config_dump)
     else:
-        result = supervise(spec, folder / "run.h5", in_thread=in_thread, config=config_dump)
+        result = _supervise(supervise, launcher, spec, folder / "run.h5", in_thread=in_thread,
+                            config=config_dump)  # fmt: skip
     summary = result_dict(result)
     if result.simulated:
         summary["label"] = SIMULATED_LABEL
     (folder / "summary.json").write_text(json.dumps(_plain(summary), indent=1) + "\n")
     title = f"hipexo run ({SIMULATED_LABEL})" if result.simulated else "hipexo run"
     emit(summary, as_json, title)
+
+
+def _console_launcher(console_on, port, host, lsl, in_thread, cc):
+    """The console / LSL sidecar of this run (None without --console and --lsl)."""
+    if not (console_on or lsl):
+        if port is not None:
+            raise InputError("--console-port needs --console")
+        return None
+    if in_thread:
+        raise InputError("--console and --lsl need the control loop in its own process "
+                         "(drop --in-thread)")  # fmt: skip
+    from hipexo.config.defaults import CONSOLE_PORT
+    from hipexo.console.launch import ConsoleLauncher
+    from hipexo.device.udp import is_loopback
+
+    port = CONSOLE_PORT if port is None else port
+    if not 0 <= port <= 65535:
+        raise InputError(f"--console-port must be 0-65535, got {port}")
+    if console_on and not is_loopback(host):
+        import sys
+
+        sys.stderr.write(f"hipexo run: warning: the console listens on {host}, beyond this "
+                         "computer: anyone on that network who has the link can stop the run\n")
+    bounds = {"body_mass_kg": cc.body_mass_kg, "lever_arm_m": cc.lever_arm_m, "fuse_n": cc.fuse_n}
+    return ConsoleLauncher(host=host, port=port, http=console_on, lsl=lsl, bounds=bounds)
+
+
+def _supervise(supervise, launcher, spec, log, **kwargs):
+    if launcher is None:
+        return supervise(spec, log, **kwargs)
+    try:
+        return supervise(spec, log, on_start=launcher.on_start, **kwargs)
+    finally:
+        launcher.close()
 
 
 def _plain(obj):

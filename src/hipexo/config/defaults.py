@@ -174,3 +174,21 @@ RAMP_DOWN_S = 0.5  # a clean stop fades assistance out over this long, then stop
 DEVICE_LOST_S = 0.5  # a run ends when the device has sent no frame for this long
 DEVICE_COMMAND_TIMEOUT_S = 0.100  # a bridged device stops its motor without commands this long
 LOG_FLUSH_INTERVAL_S = 0.050  # log writer period: a killed run loses at most ~this (goal 100 ms)
+
+# --- console and lab streams [choice, docs/console.md] -------------------------------------
+CONSOLE_PORT = 8770  # default port of `hipexo run --console` (loopback)
+CONSOLE_SEND_HZ = 50.0  # WebSocket messages per second to each browser
+CONSOLE_DECIMATE = 10  # every 10th log row: the page and the LSL outlet get 100 Hz
+CONSOLE_WINDOW_S = 6.0  # seconds of signal the page shows (about five strides)
+#: Profile parameters the console may set, (low, high): the paper's tuning space (onset at the
+#: heel strike region, peak in early stance, end before toe off; its magnitudes 0.06-0.12 Nm/kg
+#: with margin); a request outside them is refused (HTTP 422), never clamped.
+CONSOLE_PROFILE_BOUNDS = {
+    "onset_pct": (70.0, 100.0),
+    "peak_pct": (5.0, 40.0),
+    "end_pct": (20.0, 60.0),
+    "magnitude_nm_per_kg": (0.0, 0.20),
+}
+BRIDGE_KEY_ENV = "HIPEXO_BRIDGE_KEY"  # environment variable holding the UDP bridge key (hex)
+BRIDGE_HELLO_FLOOD_MAX = 64  # datagrams a bridge end drains per tick: a flood cannot stall it
+BRIDGE_SESSION_IDLE_S = 0.5  # a bound host silent this long frees the device for a new HELLO

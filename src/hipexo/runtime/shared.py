@@ -75,6 +75,10 @@ class SharedBlock:
     of log rows, the loop's timing record. `buffer` = any writable buffer of `nbytes(...)`
     bytes (a shared file mapping between processes, a bytearray within one)."""
 
+    #: An open descriptor of the shared file (set by the supervisor for a control process),
+    #: through which another process (the console) can map the same memory; None in-thread.
+    shared_fd: int | None = None
+
     def __init__(self, ring_rows: int, record_ticks: int, period_s: float, buffer=None) -> None:
         ring_bytes = Ring.nbytes(len(LOG_SIGNALS), ring_rows)
         if buffer is None:

@@ -153,6 +153,9 @@ class _Worker:
             return
         self.path, buffer = M.create_shared_file(X.shared_nbytes(spec))
         self.block = X.shared_block(spec, buffer)
+        # a descriptor of the shared file, kept (not inherited by the control process): the
+        # child unlinks the file once mapped, and a sidecar (the console) maps it through this
+        self.block.shared_fd = os.open(self.path, os.O_RDWR)
         self._proc = subprocess.Popen(
             X.child_command(self.path, os.getpid()), stdin=subprocess.PIPE, stdout=subprocess.PIPE
         )
@@ -200,6 +203,8 @@ class _Worker:
         if not self.in_thread:  # the child unlinks the file once mapped; this is for failures
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self.path)
+            with contextlib.suppress(OSError):
+                os.close(self.block.shared_fd)
 
 
 def _raise_failure(result: dict | None, what: str) -> None:

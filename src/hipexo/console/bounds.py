@@ -1,0 +1,59 @@
+"""Which profile the console may request: the configured bounds, the profile's own rules
+(onset, peak, end in order around the stride) and the 300 N fuse. Outside them a request is
+refused with the reason (HTTP 422); nothing is ever clamped into range."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from hipexo.config import defaults as D
+
+FIELDS = ("onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg")
+
+
+@dataclass(frozen=True)
+class ProfileBounds:
+    """Bounds of each profile parameter, and what the fuse allows for this wearer.
+
+    body_mass_kg, lever_arm_m, fuse_n : peak torque = magnitude x mass must stay within
+        fuse x lever arm (the controller refuses a profile beyond it too).
+    """
+
+    limits: dict = field(default_factory=lambda: dict(D.CONSOLE_PROFILE_BOUNDS))
+    body_mass_kg: float = D.BODY_MASS_KG
+    lever_arm_m: float = D.LEVER_ARM_M
+    fuse_n: float = D.SOFTWARE_FUSE_N
+
+    def as_dict(self) -> dict:
+        return {k: list(v) for k, v in self.limits.items()}
+
+    def check(self, body) -> tuple[dict | None, str | None]:
+        """(profile, None) when `body` is a valid request within bounds, else (None, why)."""
+        if not isinstance(body, dict):
+            return None, "expected a JSON object with " + ", ".join(FIELDS)
+        extra = sorted(set(body) - set(FIELDS))
+        missing = [k for k in FIELDS if k not in body]
+        if extra or missing:
+            return None, (f"unknown field(s) {extra}" if extra else f"missing field(s) {missing}")
+        out = {}
+        for k in FIELDS:
+            v = body[k]
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                return None, f"{k} must be a finite number, got {v!r}"
+            lo, hi = self.limits[k]
+            if not lo <= v <= hi:
+                return None, f"{k} = {v:g} is outside its bounds [{lo:g}, {hi:g}]"
+            out[k] = float(v)
+        try:
+            from hipexo.control.config import ProfileParams
+
+            ProfileParams(**out)
+        except ValueError as exc:
+            first = str(exc).splitlines()
+            return None, "invalid profile: " + (first[-1].strip() if first else str(exc))
+        peak_n = out["magnitude_nm_per_kg"] * self.body_mass_kg / self.lever_arm_m
+        if peak_n > self.fuse_n:
+            return None, (f"peak torque needs {peak_n:.0f} N of cable force, above the "
+                          f"{self.fuse_n:g} N fuse")  # fmt: skip
+        return out, None

@@ -1,0 +1,153 @@
+"""Start the console (and/or the LSL outlets) for a supervised session, in a process of its own.
+
+Use from any command that supervises a session::
+
+    from hipexo.console.launch import ConsoleLauncher
+    console = ConsoleLauncher(port=8770, progress_file=out / "optimize_progress.json",
+                              actions_file=out / "console_actions.jsonl")
+    supervise(spec, log, on_start=console.on_start)   # prints "console: http://...?token=..."
+    console.close()
+
+The console maps the same shared memory as the control process, through a descriptor of the
+shared file that the supervisor keeps (`SharedBlock.shared_fd`) and hands to the child with
+`pass_fds`; the token and the rest of its configuration go over a pipe (never on a command
+line, where any local user could read them).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import secrets
+import select
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hipexo.config.defaults import CONSOLE_PORT
+from hipexo.errors import InputError
+
+_CODE = "from hipexo.console.process import console_main; console_main()"
+
+
+@dataclass
+class ConsoleProcess:
+    """A running console process."""
+
+    proc: subprocess.Popen
+    token: str
+    host: str
+    port: int | None
+
+    @property
+    def url(self) -> str | None:
+        """The page's address with its token (None for an LSL-only process)."""
+        if self.port is None:
+            return None
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}/?token={self.token}"
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """Let it finish (it ends by itself once the session has ended), then end it."""
+        try:
+            self.proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            self.proc.terminate()
+            try:
+                self.proc.wait(2.0)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(2.0)
+
+
+def start_console(
+    block,
+    *,
+    host: str = "127.0.0.1",
+    port: int = CONSOLE_PORT,
+    http: bool = True,
+    lsl: bool = False,
+    progress_file: Path | None = None,
+    actions_file: Path | None = None,
+    bounds: dict | None = None,
+    token: str | None = None,
+    control_pid: int | None = None,
+    ready_timeout_s: float = 30.0,
+) -> ConsoleProcess:
+    """Start a console process on `block` (a `SharedBlock` of a control process); returns
+    once it listens. `bounds`: keyword arguments of `ProfileBounds` (limits, body mass...)."""
+    fd = getattr(block, "shared_fd", None)
+    if fd is None:
+        raise InputError("--console and --lsl need the control loop in its own process "
+                         "(drop --in-thread)")  # fmt: skip
+    token = token or secrets.token_urlsafe(24)
+    cfg = {
+        "fd": fd, "ring_rows": block.ring.capacity, "record_ticks": block.record.capacity,
+        "period_s": block.record.period_s, "host": host, "port": port, "http": http,
+        "lsl": lsl, "token": token, "supervisor_pid": os.getpid(), "control_pid": control_pid,
+        "progress_file": str(progress_file) if progress_file else None,
+        "actions_file": str(actions_file) if actions_file else None, "bounds": bounds,
+    }  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-c", _CODE], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, pass_fds=(fd,))  # fmt: skip
+    proc.stdin.write(json.dumps(cfg).encode())
+    proc.stdin.close()
+    line = b""
+    t_end = time.monotonic() + ready_timeout_s
+    while not line.endswith(b"\n"):
+        left = t_end - time.monotonic()
+        if left <= 0 or proc.poll() is not None and not select.select([proc.stdout], [], [], 0)[0]:
+            proc.kill()
+            raise RuntimeError("the console process did not start")
+        if select.select([proc.stdout], [], [], min(left, 0.1))[0]:
+            chunk = os.read(proc.stdout.fileno(), 4096)
+            if not chunk:
+                proc.wait(5.0)
+                raise RuntimeError(f"the console process ended (exit {proc.returncode})")
+            line += chunk
+    proc.stdout.close()
+    answer = json.loads(line)
+    if "error" in answer:
+        proc.wait(5.0)
+        raise InputError(f"console: {answer['error']}")
+    return ConsoleProcess(proc, token, host, answer["port"])
+
+
+@dataclass
+class ConsoleLauncher:
+    """`supervise(..., on_start=launcher.on_start)` starts the console as the session starts
+    and prints its address (stderr); `close()` after the run. Options as `start_console`."""
+
+    host: str = "127.0.0.1"
+    port: int = CONSOLE_PORT
+    http: bool = True
+    lsl: bool = False
+    progress_file: Path | None = None
+    actions_file: Path | None = None
+    bounds: dict | None = None
+    announce: bool = True
+    process: ConsoleProcess | None = field(default=None, init=False)
+
+    def on_start(self, block) -> None:
+        self.process = start_console(
+            block, host=self.host, port=self.port, http=self.http, lsl=self.lsl,
+            progress_file=self.progress_file, actions_file=self.actions_file, bounds=self.bounds,
+        )  # fmt: skip
+        if self.announce and self.process.url:
+            sys.stderr.write(f"console: {self.process.url}\n")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.process is not None:
+            with contextlib.suppress(OSError):
+                self.process.stop()
