@@ -46,12 +46,11 @@ class ProfileBounds:
                 return None, f"{k} = {v:g} is outside its bounds [{lo:g}, {hi:g}]"
             out[k] = float(v)
         try:
-            from hipexo.control.config import ProfileParams
+            from hipexo.control.profile import profile_spans
 
-            ProfileParams(**out)
+            profile_spans(out["onset_pct"], out["peak_pct"], out["end_pct"])
         except ValueError as exc:
-            first = str(exc).splitlines()
-            return None, "invalid profile: " + (first[-1].strip() if first else str(exc))
+            return None, f"invalid profile: {exc}"
         peak_n = out["magnitude_nm_per_kg"] * self.body_mass_kg / self.lever_arm_m
         if peak_n > self.fuse_n:
             return None, (f"peak torque needs {peak_n:.0f} N of cable force, above the "

@@ -109,10 +109,8 @@ class LiveSource:
         t = rows[:, col["t_s"]]
         heel = []
         for leg in "rl":
-            s = rows[:, col[f"stride_pct_{leg}"]]
-            prev = s[0] if first < cursor else np.inf
-            lo = 1 if first < cursor else 0
-            heel += [[round(float(x), 4), leg] for x in heel_strikes(t[lo:], s[lo:], prev)]
+            s = rows[:, col[f"stride_pct_{leg}"]]  # row 0: the one before (or the very first)
+            heel += [[round(float(x), 4), leg] for x in heel_strikes(t[1:], s[1:], s[0])]
         keep = (idx % CONSOLE_DECIMATE == 0) & (idx >= cursor)
         cols = {name: rows[keep, col[name]] for name in CHANNELS}
         t_keep = t[keep]
@@ -248,9 +246,7 @@ class ReplaySource:
         heel = []
         for leg in "rl":
             s = self.signals[f"stride_pct_{leg}"][sl]
-            lo = 1 if cursor > 0 else 0
-            heel += [[round(float(x), 4), leg]
-                     for x in heel_strikes(t[lo:], s[lo:], s[0] if lo else np.inf)]  # fmt: skip
+            heel += [[round(float(x), 4), leg] for x in heel_strikes(t[1:], s[1:], s[0])]
         idx = np.arange(sl.start, n)
         keep = (idx % CONSOLE_DECIMATE == 0) & (idx >= cursor)
         cols = {name: self.signals[name][sl][keep] for name in CHANNELS}
