@@ -1,0 +1,69 @@
+"""The console as a process of its own beside a real session: killing it leaves the control
+loop running and the log complete; the session's end closes the stream with a message."""
+
+import json
+import os
+import signal
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+from hipexo.console.launch import ConsoleLauncher
+from hipexo.runtime.logfile import read_log
+from hipexo.runtime.session import SessionSpec
+
+from .conftest import RunInThread
+
+
+def _get(url, token):
+    req = urllib.request.Request(url, headers={"Authorization": f"Bearer {token}"})
+    with urllib.request.urlopen(req, timeout=5) as r:
+        return json.loads(r.read())
+
+
+def test_killing_the_console_leaves_the_loop_running_and_the_log_complete(tmp_path):
+    launcher = ConsoleLauncher(port=0, announce=False)
+    run = RunInThread(SessionSpec(duration_s=3.0, seed=4), tmp_path / "run.h5", launcher)
+    console = run.wait_console()
+    base = console.url.split("?")[0]
+    while _get(base + "api/status", console.token)["state"] != "running":
+        time.sleep(0.05)
+    t_kill_ns = time.monotonic_ns()
+    os.kill(console.pid, signal.SIGKILL)
+    console.proc.wait(5)
+    result = run.join()
+    assert result.stop_reason == "duration"
+    sig, attrs = read_log(result.log)
+    assert attrs["complete"] and attrs["stop_reason"] == "duration"
+    n = len(sig["t_s"])
+    assert n == result.timing.ticks == 3500  # 3 s + the 0.5 s ramp-down: not a row lost
+    t = sig["t_s"]
+    t_kill = (t_kill_ns - attrs["t0_monotonic_ns"]) * 1e-9
+    after = t > t_kill
+    assert t[-1] - t_kill > 1.0  # the loop went on after the kill, every tick logged:
+    assert after.sum() == pytest.approx((t[-1] - t_kill) * 1000, abs=3)
+    assert np.all(sig["fault_r"][after] == 0) and np.all(sig["remote_stop"] == 0)
+    assert result.dropped_rows == 0
+
+
+def test_the_session_ending_closes_the_stream_with_a_message(tmp_path):
+    websockets = pytest.importorskip("websockets.sync.client")
+    launcher = ConsoleLauncher(port=0, announce=False)
+    run = RunInThread(SessionSpec(duration_s=2.0, seed=5), tmp_path / "run.h5", launcher)
+    console = run.wait_console()
+    url = console.url.replace("http://", "ws://").replace("/?token=", "/ws?token=")
+    kinds, end = [], None
+    with websockets.connect(url, open_timeout=10) as ws:
+        for raw in ws:
+            msg = json.loads(raw)
+            kinds.append(msg["type"])
+            if msg["type"] == "end":
+                end = msg["message"]
+        code = ws.close_code
+    run.join()
+    assert "data" in kinds and "status" in kinds
+    assert end == "The control process has ended (stop reason: duration). The stream is closed."
+    assert code == 1000
+    console.proc.wait(5)  # and the console process ends by itself
