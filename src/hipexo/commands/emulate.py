@@ -35,12 +35,14 @@ def emulate(
         None, "--silent-after", help="Test: stop sending frames this many s after a host connects (keep running)."
     ),
     rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
+    key_file: Path = typer.Option(None, "--key-file", help="Bridge key file (HMAC) [$HIPEXO_BRIDGE_KEY]."),
     out: Path = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:
     """Serve the twin (SIMULATED) over UDP at 1 kHz until --duration or Ctrl-C."""
     from hipexo.commands.configs import build_configs
     from hipexo.config.files import read_config_file
+    from hipexo.device.protocol import load_key
     from hipexo.device.simulated import SimulatedDevice
     from hipexo.runtime.emulator import DeviceEmulator, Injection
 
@@ -48,6 +50,7 @@ def emulate(
         raise InputError(f"--port must be 0-65535, got {port}")
     if duration is not None and not duration > 0:
         raise InputError(f"--duration must be positive, got {duration}")
+    key = load_key(key_file)
     file_cfg = read_config_file(config) if config is not None else {}
     cc, twin = build_configs(file_cfg, {"mass": mass, "stiffness": stiffness}, str(config or "flags"))
     try:
@@ -58,11 +61,14 @@ def emulate(
         twin=twin, mass_kg=cc.body_mass_kg, seed=seed, max_duration_s=(duration or 3600.0) + 5.0
     )
     try:
-        server = DeviceEmulator(device, host, port, injection=inj, v_max_m_per_s=twin.v_max_m_per_s)
+        server = DeviceEmulator(device, host, port, injection=inj, v_max_m_per_s=twin.v_max_m_per_s,
+                                key=key)  # fmt: skip
     except OSError as exc:
         raise InputError(f"cannot listen on {host}:{port} ({exc})") from None
     folder = out_dir("emulate", out)
-    sys.stderr.write(f"hipexo emulate: listening on udp://{host}:{server.port} ({SIMULATED_LABEL})\n")
+    auth = "authenticated (bridge key)" if key is not None else "unauthenticated: no bridge key"
+    sys.stderr.write(f"hipexo emulate: listening on udp://{host}:{server.port} "
+                     f"({SIMULATED_LABEL}; {auth})\n")  # fmt: skip
     sys.stderr.flush()
 
     def on_loop(loop):
@@ -73,6 +79,6 @@ def emulate(
         signal.signal(signal.SIGTERM, handler)
 
     summary = server.serve(duration, rt_priority=rt_priority or None, on_loop=on_loop)
-    summary.update(simulated=True, label=SIMULATED_LABEL, host=host)
+    summary.update(simulated=True, label=SIMULATED_LABEL, host=host, authenticated=key is not None)
     (folder / "emulate.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
     emit(summary, as_json, f"hipexo emulate ({SIMULATED_LABEL})")

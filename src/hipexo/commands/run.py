@@ -72,6 +72,7 @@ def run(
     inject: str = typer.Option(None, "--inject", help="sim: inject a fault (see simulate)."),
     inject_at: float = typer.Option(None, "--inject-at", help="sim: fault time, s."),
     bind: str = typer.Option(None, "--bind", help="Local address for a non-loopback device."),
+    key_file: Path = typer.Option(None, "--key-file", help="UDP bridge key file (HMAC) [$HIPEXO_BRIDGE_KEY]."),
     rt_priority: int = typer.Option(50, "--rt-priority", help="SCHED_FIFO priority if allowed, 0 = off."),
     cpu: int = typer.Option(None, "--cpu", help="Pin the control loop to this CPU."),
     in_thread: bool = typer.Option(False, "--in-thread", help="Loop in a thread, not a process."),
@@ -90,10 +91,15 @@ def run(
     from hipexo.runtime.supervisor import result_dict, supervise
     from hipexo.twin.faults import check_kind
 
+    bridge_key = None
     if device != "sim":
+        from hipexo.device.protocol import load_key
         from hipexo.device.udp import parse_url
 
         parse_url(device)
+        bridge_key = load_key(key_file)
+    elif key_file is not None:
+        raise InputError("--key-file applies to a udp:// device only")
         if any(x is not None for x in (stiffness, seed, inject)):
             raise InputError("--stiffness, --seed and --inject apply to --device sim only")
     file_cfg = read_config_file(config) if config is not None else {}
@@ -110,6 +116,7 @@ def run(
     spec = SessionSpec(
         device=device, duration_s=duration, controller=cc, twin=tc,
         seed=seed if seed is not None else int(file_cfg.get("seed", 0)), bind=bind,
+        bridge_key=bridge_key,
         inject=inject, inject_at_s=inject_at, rt_priority=rt_priority or None, cpu=cpu,
     )  # fmt: skip
     launcher = _console_launcher(console_on, console_port, console_host, lsl, in_thread, cc)

@@ -43,6 +43,14 @@ that receives no valid COMMAND for 100 ms stops its motors on its own.
 A receiver drops (and counts) any datagram that is short, has the wrong magic, version, type
 or length, or fails its CRC: such a packet is never acted on.
 
+Authentication (version 2). A CRC tells that a datagram arrived intact, not who sent it. With
+a per-session key (`load_key`: from a file or the environment, never a command line) every
+datagram, both directions, carries version 2 and ends with a 16-byte tag,
+HMAC-SHA256(key, all bytes before the tag) truncated to 16 bytes (RFC 2104; truncation as
+RFC 4868). A keyed receiver drops (and counts, kind ``auth``) anything without a valid tag,
+and takes a datagram only when its sequence number is newer than the last one it took from
+that peer (replay protection); an unkeyed receiver refuses version 2 and vice versa.
+
 Example
 -------
 >>> import math
@@ -55,12 +63,17 @@ Example
 
 from __future__ import annotations
 
+import hmac
+import os
 import struct
 import zlib
 from typing import NamedTuple
 
 MAGIC = b"HX"
 VERSION = 1
+VERSION_AUTH = 2  # the same packets with an HMAC tag appended
+TAG_SIZE = 16
+KEY_MIN_BYTES = 16
 FRAME, COMMAND, HELLO, BYE = 1, 2, 3, 4
 FLAG_REMOTE_STOP = 0x01
 FLAG_SIMULATED = 0x02
@@ -75,6 +88,7 @@ COMMAND_SIZE = _COMMAND.size + 4
 HEADER_SIZE = _HEADER.size + 4
 _SIZES = {FRAME: FRAME_SIZE, COMMAND: COMMAND_SIZE, HELLO: HEADER_SIZE, BYE: HEADER_SIZE}
 SEQ_MOD = 1 << 32
+_TYPE = struct.Struct("<B")
 
 
 class ProtocolError(ValueError):
@@ -118,8 +132,50 @@ class Control(NamedTuple):
     t_ns: int
 
 
-def _seal(body: bytes) -> bytes:
-    return body + _CRC.pack(zlib.crc32(body))
+def _seal(body: bytes, key: bytes | None = None) -> bytes:
+    sealed = body + _CRC.pack(zlib.crc32(body))
+    if key is None:
+        return sealed
+    return sealed + hmac.digest(key, sealed, "sha256")[:TAG_SIZE]
+
+
+def _keyed(body: bytes, key: bytes | None) -> bytes:
+    """`body` with the version byte set for keyed packets."""
+    if key is None:
+        return body
+    return body[:2] + _TYPE.pack(VERSION_AUTH) + body[3:]
+
+
+def parse_key(text: bytes | str, where: str) -> bytes:
+    """A key given as hex (64 digits for 32 bytes) or as raw bytes of a file."""
+    from hipexo.errors import InputError
+
+    raw = text.encode() if isinstance(text, str) else text
+    stripped = raw.strip()
+    try:
+        key = bytes.fromhex(stripped.decode("ascii"))
+    except (UnicodeDecodeError, ValueError):
+        key = raw
+    if len(key) < KEY_MIN_BYTES:
+        raise InputError(f"bridge key from {where} is {len(key)} bytes; at least "
+                         f"{KEY_MIN_BYTES} (e.g. `openssl rand -hex 32 > key`)")  # fmt: skip
+    return key
+
+
+def load_key(path=None, env: str | None = None) -> bytes | None:
+    """The bridge key: from the file `path`, else from the environment variable `env`
+    (default `HIPEXO_BRIDGE_KEY`), else None (unauthenticated, version 1)."""
+    from hipexo.config.defaults import BRIDGE_KEY_ENV
+    from hipexo.errors import InputError
+
+    if path is not None:
+        try:
+            with open(path, "rb") as fh:
+                return parse_key(fh.read(), str(path))
+        except OSError as exc:
+            raise InputError(f"cannot read the bridge key file {path} ({exc.strerror})") from None
+    value = os.environ.get(env or BRIDGE_KEY_ENV)
+    return parse_key(value, f"${env or BRIDGE_KEY_ENV}") if value else None
 
 
 def encode_frame(
@@ -134,8 +190,9 @@ def encode_frame(
     force_n,
     angle_rad,
     simulated: bool = False,
+    key: bytes | None = None,
 ) -> bytes:
-    """One FRAME datagram (88 bytes)."""
+    """One FRAME datagram (88 bytes; 104 with a key)."""
     flags = (FLAG_REMOTE_STOP if remote_stop else 0) | (FLAG_SIMULATED if simulated else 0)
     body = _FRAME.pack(
         MAGIC, VERSION, FRAME, seq % SEQ_MOD, t_ns, sample_id % SEQ_MOD, cmd_seq % SEQ_MOD,
@@ -143,43 +200,56 @@ def encode_frame(
         float(grf_n[0]), float(grf_n[1]), float(force_n[0]), float(force_n[1]),
         float(angle_rad[0]), float(angle_rad[1]),
     )  # fmt: skip
-    return _seal(body)
+    return _seal(_keyed(body, key), key)
 
 
-def encode_command(seq: int, t_ns: int, *, frame_seq: int, velocity_m_per_s, stop: bool) -> bytes:
-    """One COMMAND datagram (44 bytes)."""
+def encode_command(seq: int, t_ns: int, *, frame_seq: int, velocity_m_per_s, stop: bool,
+                   key: bytes | None = None) -> bytes:  # fmt: skip
+    """One COMMAND datagram (44 bytes; 60 with a key)."""
     body = _COMMAND.pack(
         MAGIC, VERSION, COMMAND, seq % SEQ_MOD, t_ns, frame_seq % SEQ_MOD,
         FLAG_STOP if stop else 0, float(velocity_m_per_s[0]), float(velocity_m_per_s[1]),
     )  # fmt: skip
-    return _seal(body)
+    return _seal(_keyed(body, key), key)
 
 
-def encode_control(kind: int, seq: int, t_ns: int) -> bytes:
-    """A HELLO or BYE datagram (20 bytes)."""
+def encode_control(kind: int, seq: int, t_ns: int, key: bytes | None = None) -> bytes:
+    """A HELLO or BYE datagram (20 bytes; 36 with a key)."""
     if kind not in (HELLO, BYE):
         raise ValueError("kind must be HELLO or BYE")
-    return _seal(_HEADER.pack(MAGIC, VERSION, kind, seq % SEQ_MOD, t_ns))
+    return _seal(_keyed(_HEADER.pack(MAGIC, VERSION, kind, seq % SEQ_MOD, t_ns), key), key)
 
 
-def decode(data: bytes) -> Frame | Command | Control:
-    """Check and decode one datagram; raises `ProtocolError` for anything to be dropped."""
+def decode(data: bytes, key: bytes | None = None) -> Frame | Command | Control:
+    """Check and decode one datagram; raises `ProtocolError` for anything to be dropped.
+    With `key`, only authenticated (version 2) datagrams with a valid tag pass (kind
+    ``auth`` otherwise); without, only version 1."""
     n = len(data)
     if n < HEADER_SIZE:
         raise ProtocolError("short", f"datagram of {n} bytes is shorter than a header")
     magic, version, kind, _seq, _t = _HEADER.unpack_from(data)
     if magic != MAGIC:
         raise ProtocolError("magic", f"bad magic {magic!r}")
-    if version != VERSION:
-        raise ProtocolError("version", f"protocol version {version}, expected {VERSION}")
+    expected = VERSION if key is None else VERSION_AUTH
+    if version != expected:
+        if key is not None and version == VERSION:
+            raise ProtocolError("auth", "unauthenticated datagram (version 1) to a keyed peer")
+        raise ProtocolError("version", f"protocol version {version}, expected {expected}"
+                            + (" (the peer uses a bridge key)" if version == VERSION_AUTH else ""))
     size = _SIZES.get(kind)
     if size is None:
         raise ProtocolError("type", f"unknown packet type {kind}")
-    if n != size:
-        raise ProtocolError("length", f"type {kind} packet of {n} bytes, expected {size}")
-    (crc,) = _CRC.unpack_from(data, n - 4)
-    if zlib.crc32(memoryview(data)[: n - 4]) != crc:
+    tag = 0 if key is None else TAG_SIZE
+    if n != size + tag:
+        raise ProtocolError("length", f"type {kind} packet of {n} bytes, expected {size + tag}")
+    end = n - tag
+    (crc,) = _CRC.unpack_from(data, end - 4)
+    if zlib.crc32(memoryview(data)[: end - 4]) != crc:
         raise ProtocolError("crc", "checksum mismatch")
+    if key is not None:
+        want = hmac.digest(key, memoryview(data)[:end], "sha256")[:TAG_SIZE]
+        if not hmac.compare_digest(want, bytes(memoryview(data)[end:])):
+            raise ProtocolError("auth", "authentication tag mismatch (wrong or no key)")
     if kind == FRAME:
         f = _FRAME.unpack_from(data)
         return Frame(

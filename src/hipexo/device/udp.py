@@ -35,7 +35,12 @@ from urllib.parse import urlparse
 
 import numpy as np
 
-from hipexo.config.defaults import LOAD_CELL_STALE_S, MOTOR_V_MAX_M_PER_S, SOFTWARE_FUSE_N
+from hipexo.config.defaults import (
+    BRIDGE_HELLO_FLOOD_MAX,
+    LOAD_CELL_STALE_S,
+    MOTOR_V_MAX_M_PER_S,
+    SOFTWARE_FUSE_N,
+)
 from hipexo.device import protocol as P
 from hipexo.device.base import Device, SensorFrame
 from hipexo.errors import InputError
@@ -77,6 +82,9 @@ class UdpDevice(Device):
         explicit one (the bridge never listens beyond loopback unless told to).
     bind_port : local port (0 = any free one).
     v_max_m_per_s, fuse_n, stale_s : the safety envelope of the commands.
+    key : the session's bridge key (`protocol.load_key`): every datagram both ways is then
+        authenticated; one without a valid tag, or not newer than the last one taken, is
+        counted (``unauthenticated``, ``out_of_order``) and never acted on.
     """
 
     def __init__(
@@ -89,7 +97,9 @@ class UdpDevice(Device):
         v_max_m_per_s: float = MOTOR_V_MAX_M_PER_S,
         fuse_n: float = SOFTWARE_FUSE_N,
         stale_s: float = LOAD_CELL_STALE_S,
+        key: bytes | None = None,
     ) -> None:
+        self.key = key
         if bind_host is None:
             if not is_loopback(host):
                 raise InputError(
@@ -127,7 +137,7 @@ class UdpDevice(Device):
             (
                 "received", "frames", "lost", "out_of_order", "corrupt", "foreign",
                 "unexpected", "resyncs", "backlog_dropped", "commands", "clamped", "envelope_zeroed",
-                "send_errors",
+                "send_errors", "unauthenticated",
             ),
             0,
         )  # fmt: skip
@@ -155,16 +165,19 @@ class UdpDevice(Device):
         """Say HELLO until the first valid frame arrives; `InputError` after `timeout_s`."""
         t_end = time.monotonic() + timeout_s
         while time.monotonic() < t_end:
-            self._send(P.encode_control(P.HELLO, self._next_seq(), time.monotonic_ns()))
+            self._send(P.encode_control(P.HELLO, self._next_seq(), time.monotonic_ns(), self.key))
             t_retry = time.monotonic() + 0.05
             while time.monotonic() < t_retry:
                 self.read()
                 if self._last_frame is not None:
                     return
                 time.sleep(0.002)
+        hint = (" or uses another bridge key" if self.key is not None else "") + (
+            f"; {self.counts['unauthenticated']} unauthenticated datagrams dropped"
+            if self.counts["unauthenticated"] else "")  # fmt: skip
         raise InputError(
             f"no frames from {self.url} within {timeout_s:g} s "
-            "(is the device, or `hipexo emulate`, running on that port?)"
+            f"(is the device, or `hipexo emulate`, running on that port{hint}?)"
         )
 
     def resync(self, timeout_s: float = 0.1) -> int:
@@ -196,7 +209,7 @@ class UdpDevice(Device):
         now = time.monotonic_ns()
         c = self.counts
         newest = None
-        while True:
+        for _ in range(BRIDGE_HELLO_FLOOD_MAX):  # bounded: a flood cannot hold the loop up
             try:
                 data, addr = self.sock.recvfrom(2048)
             except (BlockingIOError, InterruptedError):
@@ -209,16 +222,17 @@ class UdpDevice(Device):
                 c["foreign"] += 1
                 continue
             try:
-                pkt = P.decode(data)
-            except P.ProtocolError:
-                c["corrupt"] += 1
+                pkt = P.decode(data, self.key)
+            except P.ProtocolError as exc:
+                c["unauthenticated" if exc.kind == "auth" else "corrupt"] += 1
                 continue
             if not isinstance(pkt, P.Frame):
                 c["unexpected"] += 1
                 continue
             if self._last_seq is not None:
                 d = P.seq_delta(pkt.seq, self._last_seq)
-                if d <= 0 and d > -RESYNC_BEHIND:
+                # keyed: never restart the numbering (an old recorded frame would pass)
+                if d <= 0 and (d > -RESYNC_BEHIND or self.key is not None):
                     c["out_of_order"] += 1
                     continue
                 if d <= 0:
@@ -283,7 +297,8 @@ class UdpDevice(Device):
         now = time.monotonic_ns()
         self._sent_ns[seq % _SENT_SLOTS] = now
         frame_seq = self._last_seq or 0
-        self._send(P.encode_command(seq, now, frame_seq=frame_seq, velocity_m_per_s=v, stop=False))
+        self._send(P.encode_command(seq, now, frame_seq=frame_seq, velocity_m_per_s=v, stop=False,
+                                    key=self.key))  # fmt: skip
         self.counts["commands"] += 1
 
     def stop(self) -> None:
@@ -294,7 +309,7 @@ class UdpDevice(Device):
             now = time.monotonic_ns()
             pkt = P.encode_command(
                 self._next_seq(), now, frame_seq=self._last_seq or 0,
-                velocity_m_per_s=(0.0, 0.0), stop=True,
+                velocity_m_per_s=(0.0, 0.0), stop=True, key=self.key,
             )  # fmt: skip
             self._send(pkt)
 
@@ -302,7 +317,7 @@ class UdpDevice(Device):
         if self._closed:
             return
         self.stop()
-        self._send(P.encode_control(P.BYE, self._next_seq(), time.monotonic_ns()))
+        self._send(P.encode_control(P.BYE, self._next_seq(), time.monotonic_ns(), self.key))
         self._closed = True
         self.sock.close()
 

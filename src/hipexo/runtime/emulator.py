@@ -11,6 +11,15 @@ reorder or duplicate frames at given rates, or go silent some time after the fir
 HELLO (so that a slow-starting host still sees frames first). A corrupted frame
 is a frame that would be harmful if accepted (load-cell force 5000 N, far above the fuse)
 with one bit flipped or its tail cut off, so a bridge that acted on it would show it.
+
+Sessions. The first valid HELLO binds the emulator to that host; while the session lasts (a
+valid command, or the host's HELLO, within `BRIDGE_SESSION_IDLE_S`) a HELLO from anywhere else
+is refused and counted, and commands from anywhere else are counted and ignored: a session
+cannot be taken over. BYE from the host, or its silence, ends the session. With a bridge key
+(`key`) every datagram must carry a valid tag and a sequence number newer than the last taken
+(a HELLO: a send time newer than the last HELLO taken), so a forger or a replay is dropped
+before it can bind. Each tick drains at most `BRIDGE_HELLO_FLOOD_MAX` datagrams, so a flood
+cannot stall the emulator's own loop (the kernel drops the excess).
 """
 
 from __future__ import annotations
@@ -21,7 +30,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from hipexo.config.defaults import CONTROL_DT_S, DEVICE_COMMAND_TIMEOUT_S, MOTOR_V_MAX_M_PER_S
+from hipexo.config.defaults import (
+    BRIDGE_HELLO_FLOOD_MAX,
+    BRIDGE_SESSION_IDLE_S,
+    CONTROL_DT_S,
+    DEVICE_COMMAND_TIMEOUT_S,
+    MOTOR_V_MAX_M_PER_S,
+)
 from hipexo.device import protocol as P
 from hipexo.device.base import Device
 from hipexo.runtime.loop import RealtimeLoop
@@ -71,8 +86,14 @@ class DeviceEmulator:
         injection: Injection | None = None,
         v_max_m_per_s: float = MOTOR_V_MAX_M_PER_S,
         command_timeout_s: float = COMMAND_TIMEOUT_S,
+        key: bytes | None = None,
+        session_idle_s: float = BRIDGE_SESSION_IDLE_S,
     ) -> None:
         self.device = device
+        self.key = key
+        self.idle_ns = int(session_idle_s * 1e9)
+        self._peer_ns = 0  # last sign of life of the bound host (HELLO or valid command)
+        self._hello_t_ns: int | None = None  # send time of the last HELLO taken (keyed)
         self.simulated = bool(getattr(device, "simulated", False))
         self.inj = injection or Injection()
         self.rng = np.random.default_rng(self.inj.seed)
@@ -93,7 +114,8 @@ class DeviceEmulator:
             (
                 "frames_sent", "commands", "commands_corrupt", "commands_stale", "stops",
                 "hellos", "byes", "watchdog_trips", "dropped", "corrupted", "reordered",
-                "duplicated", "send_errors",
+                "duplicated", "send_errors", "unauthenticated", "foreign", "hello_refused",
+                "hello_replayed", "flood_deferred",
             ),
             0,
         )  # fmt: skip
@@ -101,9 +123,29 @@ class DeviceEmulator:
         self._serving_from_s: float | None = None  # first tick with a host
 
     # -- receiving ----------------------------------------------------------------------
+    def _hello(self, pkt: P.Control, addr, now_ns: int) -> None:
+        c = self.counts
+        bound = self.peer is not None and now_ns - self._peer_ns < self.idle_ns
+        if bound and addr != self.peer:
+            c["hello_refused"] += 1  # a session, once bound, cannot be taken over
+            return
+        if self.key is not None and self._hello_t_ns is not None and addr != self.peer:
+            if pkt.t_ns <= self._hello_t_ns:  # a recorded HELLO played again
+                c["hello_replayed"] += 1
+                return
+        c["hellos"] += 1
+        if addr != self.peer:
+            # keyed: the host numbers HELLOs and commands alike, so a command recorded before
+            # this HELLO is not newer than it
+            self._cmd_seq = pkt.seq if self.key is not None else None
+            self.velocity[:] = 0.0
+        self.peer, self._peer_ns = addr, now_ns
+        if self.key is not None:
+            self._hello_t_ns = max(self._hello_t_ns or 0, pkt.t_ns)
+
     def _drain(self, now_ns: int) -> None:
         c = self.counts
-        while True:
+        for _ in range(BRIDGE_HELLO_FLOOD_MAX):
             try:
                 data, addr = self.sock.recvfrom(2048)
             except (BlockingIOError, InterruptedError):
@@ -112,25 +154,31 @@ class DeviceEmulator:
                 c["send_errors"] += 1
                 continue
             try:
-                pkt = P.decode(data)
-            except P.ProtocolError:
-                c["commands_corrupt"] += 1
+                pkt = P.decode(data, self.key)
+            except P.ProtocolError as exc:
+                c["unauthenticated" if exc.kind == "auth" else "commands_corrupt"] += 1
                 continue
             if isinstance(pkt, P.Control):
                 if pkt.type == P.HELLO:
-                    c["hellos"] += 1
-                    self.peer, self._cmd_seq = addr, None
-                elif addr == self.peer:
+                    self._hello(pkt, addr, now_ns)
+                elif addr == self.peer and (
+                    self.key is None or self._cmd_seq is None
+                    or P.seq_delta(pkt.seq, self._cmd_seq) > 0  # keyed: not a replayed BYE
+                ):  # fmt: skip
                     c["byes"] += 1
                     self.peer = None
                     self.velocity[:] = 0.0
+                else:
+                    c["foreign"] += 1
                 continue
             if not isinstance(pkt, P.Command) or addr != self.peer:
+                c["foreign"] += 1
                 continue
             if self._cmd_seq is not None and P.seq_delta(pkt.seq, self._cmd_seq) <= 0:
                 c["commands_stale"] += 1
                 continue
             self._cmd_seq, self._cmd_ns = pkt.seq, now_ns
+            self._peer_ns = now_ns
             c["commands"] += 1
             if pkt.stop:
                 c["stops"] += 1
@@ -138,6 +186,8 @@ class DeviceEmulator:
             else:
                 v = np.nan_to_num(np.asarray(pkt.velocity_m_per_s), nan=0.0)
                 self.velocity[:] = np.clip(v, -self.v_max, self.v_max)
+        else:
+            c["flood_deferred"] += 1  # more waiting: the next tick goes on
 
     # -- sending ------------------------------------------------------------------------
     def _send(self, data: bytes) -> None:
@@ -153,6 +203,7 @@ class DeviceEmulator:
                 seq, now_ns, sample_id=frame.sample_id + 1, cmd_seq=self._cmd_seq or 0,
                 remote_stop=False, heartbeat_ns=now_ns, grf_n=frame.grf_vertical_n,
                 force_n=(HARMFUL_FORCE_N, HARMFUL_FORCE_N), angle_rad=frame.hip_angle_rad,
+                key=self.key,
             )
         )  # fmt: skip
         if self.rng.random() < 0.8:
@@ -189,7 +240,7 @@ class DeviceEmulator:
             self._seq, now, sample_id=frame.sample_id, cmd_seq=self._cmd_seq or 0,
             remote_stop=frame.remote_stop, heartbeat_ns=heartbeat_ns,
             grf_n=frame.grf_vertical_n, force_n=frame.cable_force_n,
-            angle_rad=frame.hip_angle_rad, simulated=self.simulated,
+            angle_rad=frame.hip_angle_rad, simulated=self.simulated, key=self.key,
         )  # fmt: skip
         r = self.rng.random(4) if (inj.drop_rate or inj.corrupt_rate or inj.reorder_rate
                                    or inj.duplicate_rate) else None  # fmt: skip

@@ -79,6 +79,7 @@ class SessionSpec:
     twin: object | None = None  # hipexo.twin.config.TwinConfig for "sim"
     seed: int = 0
     bind: str | None = None
+    bridge_key: bytes | None = None  # UDP bridge key (HMAC), from a file or the environment
     inject: str | None = None
     inject_at_s: float | None = None
     ramp_down_s: float = RAMP_DOWN_S
@@ -124,6 +125,7 @@ def open_device(spec: SessionSpec):
     dev = UdpDevice.from_url(
         spec.device, bind_host=spec.bind, v_max_m_per_s=spec.controller.v_max_m_per_s,
         fuse_n=spec.controller.fuse_n, stale_s=spec.controller.load_cell_stale_s,
+        key=spec.bridge_key,
     )  # fmt: skip
     try:
         dev.connect(spec.connect_timeout_s)

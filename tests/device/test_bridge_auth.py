@@ -1,0 +1,248 @@
+"""The UDP bridge's per-session key (HMAC-SHA256 tags, sequence numbers) against the attacks
+that worked without it: a forged HELLO taking the emulator over, frames with a spoofed source
+address and a valid CRC, a HELLO flood. The emulator is ticked by hand (no loop, no timing)."""
+
+import math
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from hipexo.config.defaults import BRIDGE_HELLO_FLOOD_MAX
+from hipexo.device import protocol as P
+from hipexo.device.base import Device, SensorFrame
+from hipexo.device.udp import UdpDevice
+from hipexo.errors import InputError
+from hipexo.runtime.emulator import DeviceEmulator
+
+
+class FakeDevice(Device):
+    """20 N on both load cells, a new sample per tick; records every applied velocity."""
+
+    simulated = True
+
+    def __init__(self):
+        self.k, self.applied = 0, []
+
+    def read(self):
+        return SensorFrame(self.k * 1e-3, np.array([600.0, 0.0]), np.full(2, 20.0), np.zeros(2),
+                           sample_id=self.k, heartbeat_t_s=self.k * 1e-3)
+
+    def command_velocity(self, v):
+        self.applied.append(tuple(v))
+        self.k += 1
+
+    def stop(self):
+        pass
+
+KEY = bytes(range(32))
+WRONG = bytes(range(1, 33))
+
+
+def _sock():
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    s.setblocking(False)
+    return s
+
+
+def _recv_all(s):
+    out = []
+    while True:
+        try:
+            out.append(s.recvfrom(2048))
+        except BlockingIOError:
+            return out
+
+
+def _frame(seq, force, key):
+    return P.encode_frame(seq, time.monotonic_ns(), sample_id=seq, cmd_seq=0, remote_stop=False,
+                          heartbeat_ns=time.monotonic_ns(), grf_n=(600.0, 0.0),
+                          force_n=(force, force), angle_rad=(0.0, 0.0), key=key)
+
+
+def _bound(key):
+    """A keyed emulator with a keyed host bound to it (HELLO taken, frames flowing)."""
+    dev = FakeDevice()
+    e = DeviceEmulator(dev, port=0, key=key)
+    host = UdpDevice("127.0.0.1", e.port, key=key)
+    host._send(P.encode_control(P.HELLO, host._next_seq(), time.monotonic_ns(), key))
+    time.sleep(0.003)
+    e.tick(0, 0.0)
+    time.sleep(0.003)
+    host.read()
+    assert host.counts["frames"] == 1 and e.peer == host.local
+    return dev, e, host
+
+
+def _step(e, host, k, v=(0.1, 0.1)):
+    e.tick(k, k * 1e-3)
+    time.sleep(0.0005)
+    host.read()
+    host.command_velocity(np.array(v))
+    time.sleep(0.0005)
+
+
+def test_key_comes_from_a_file_or_the_environment(tmp_path, monkeypatch):
+    f = tmp_path / "key"
+    f.write_text(KEY.hex() + "\n")
+    assert P.load_key(f) == KEY
+    monkeypatch.setenv("HIPEXO_BRIDGE_KEY", WRONG.hex())
+    assert P.load_key() == WRONG and P.load_key(f) == KEY  # the file wins
+    monkeypatch.delenv("HIPEXO_BRIDGE_KEY")
+    assert P.load_key() is None
+    f.write_text("abcd")
+    with pytest.raises(InputError, match="at least 16"):
+        P.load_key(f)
+    with pytest.raises(InputError, match="cannot read"):
+        P.load_key(tmp_path / "missing")
+
+
+def test_tags_cover_every_byte_and_need_the_key():
+    pkt = _frame(5, 20.0, KEY)
+    assert len(pkt) == P.FRAME_SIZE + P.TAG_SIZE
+    assert P.decode(pkt, KEY).force_n == (20.0, 20.0)
+    end = P.FRAME_SIZE - 4
+    for bit in range(0, 8 * len(pkt), 7):  # any flipped bit, the CRC recomputed: still caught
+        if end <= bit // 8 < end + 4:
+            continue  # the CRC itself, recomputed below
+        bad = bytearray(pkt)
+        bad[bit // 8] ^= 1 << (bit % 8)
+        bad[end : end + 4] = P._CRC.pack(__import__("zlib").crc32(bytes(bad[:end])))
+        with pytest.raises(P.ProtocolError):
+            P.decode(bytes(bad), KEY)
+    with pytest.raises(P.ProtocolError) as exc:
+        P.decode(pkt, WRONG)
+    assert exc.value.kind == "auth"
+    with pytest.raises(P.ProtocolError) as exc:
+        P.decode(_frame(5, 20.0, None), KEY)  # an unkeyed frame with a valid CRC
+    assert exc.value.kind == "auth"
+
+
+def test_forged_hello_and_commands_do_not_take_over_a_bound_session():
+    dev, e, host = _bound(KEY)
+    forger = _sock()
+    other_keyed = _sock()  # even a host that has the key cannot take a bound session
+    try:
+        for k in range(1, 200):
+            if k % 20 == 0:
+                t = time.monotonic_ns()
+                forger.sendto(P.encode_control(P.HELLO, 1, t), ("127.0.0.1", e.port))
+                forger.sendto(P.encode_control(P.HELLO, 2, t, WRONG), ("127.0.0.1", e.port))
+                other_keyed.sendto(P.encode_control(P.HELLO, 10**6 + k, t + 1, KEY),
+                                   ("127.0.0.1", e.port))
+                for key in (None, WRONG):
+                    forger.sendto(P.encode_command(10**6 + k, t, frame_seq=0,
+                                                   velocity_m_per_s=(0.5, 0.5), stop=False,
+                                                   key=key), ("127.0.0.1", e.port))
+            _step(e, host, k)
+        assert e.peer == host.local
+        assert _recv_all(forger) == [] and _recv_all(other_keyed) == []  # nothing streamed
+        applied = np.array(dev.applied)
+        assert np.all((applied == 0.0) | (applied == 0.1))  # never the forger's 0.5
+        assert e.counts["unauthenticated"] == 4 * 9 and e.counts["hello_refused"] == 9
+        assert host.counts["frames"] >= 190  # the real host was served throughout
+    finally:
+        host.close()
+        e.sock.close()
+        forger.close()
+        other_keyed.close()
+
+
+def test_unkeyed_a_forged_hello_is_still_refused_while_the_session_is_live():
+    dev, e, host = _bound(None)
+    forger = _sock()
+    try:
+        for k in range(1, 60):
+            if k == 30:
+                forger.sendto(P.encode_control(P.HELLO, 1, time.monotonic_ns()),
+                              ("127.0.0.1", e.port))
+            _step(e, host, k)
+        assert e.peer == host.local and e.counts["hello_refused"] == 1
+        assert _recv_all(forger) == []
+    finally:
+        host.close()
+        e.sock.close()
+        forger.close()
+
+
+@pytest.mark.parametrize("key", [KEY, None])
+def test_spoofed_frames_with_a_valid_crc(key):
+    """The test plays the device; forged frames come from its very address (as a spoofed
+    source would), newer in sequence, with a valid CRC and 237 N of force."""
+    device = _sock()
+    host = UdpDevice("127.0.0.1", device.getsockname()[1], key=key)
+    addr = host.local
+    try:
+        forged, seen = 0, []
+        recorded = None
+        for seq in range(1, 101):
+            device.sendto(_frame(seq, 11.0, key), addr)
+            if seq == 10:
+                recorded = _frame(seq, 11.0, key)
+            if seq % 10 == 5:
+                device.sendto(_frame(seq + 100_000, 237.0, None if key else None), addr)
+                device.sendto(_frame(seq + 100_001, 237.0, WRONG), addr)
+                forged += 2
+            time.sleep(0.0002)
+            seen.append(host.read().cable_force_n[0])
+        device.sendto(recorded, addr)  # a genuine frame played again
+        device.sendto(_frame(5, 11.0, key), addr)  # far behind: not a restart when keyed
+        time.sleep(0.002)
+        host.read()
+        if key is None:  # the attack without a key: the forged force is taken
+            assert max(seen) == 237.0
+            return
+        assert max(seen) == 11.0
+        assert host.counts["unauthenticated"] == forged
+        assert host.counts["frames"] == 100 and host.counts["resyncs"] == 0
+        assert host.counts["out_of_order"] == 2
+    finally:
+        host.close()
+        device.close()
+
+
+def test_a_hello_flood_cannot_stall_the_emulator():
+    dev, e, host = _bound(KEY)
+    stop = threading.Event()
+    sent = [0]
+
+    def flood():
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        keyed = P.encode_control(P.HELLO, 7, time.monotonic_ns() + 10**12, KEY)
+        plain = P.encode_control(P.HELLO, 7, time.monotonic_ns())
+        while not stop.is_set():
+            for pkt in (keyed, plain) * 50:
+                try:
+                    s.sendto(pkt, ("127.0.0.1", e.port))
+                    sent[0] += 1
+                except OSError:
+                    pass
+            time.sleep(0)
+        s.close()
+
+    th = threading.Thread(target=flood, daemon=True)
+    th.start()
+    try:
+        time.sleep(0.05)  # let the socket queue fill up
+        cpu = []
+        for k in range(1, 300):
+            c0 = time.thread_time()
+            e.tick(k, k * 1e-3)
+            cpu.append(time.thread_time() - c0)
+            host.read()
+            host.command_velocity(np.array([0.1, 0.1]))
+    finally:
+        stop.set()
+        th.join(2)
+        host.close()
+        e.sock.close()
+    assert sent[0] > 10 * BRIDGE_HELLO_FLOOD_MAX
+    assert e.counts["flood_deferred"] > 0  # the flood was larger than one tick's drain
+    # each tick's own CPU time stays small (an unbounded drain ran 159 ms behind a flood)
+    assert np.percentile(cpu, 99) < 0.003, f"p99 tick CPU {np.percentile(cpu, 99) * 1e3:.2f} ms"
+    assert e.peer == host.local and e.counts["hellos"] == 1
+    assert host.counts["frames"] > 250
+    assert math.isfinite(host.read().cable_force_n[0])
