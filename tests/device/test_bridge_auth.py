@@ -246,3 +246,45 @@ def test_a_hello_flood_cannot_stall_the_emulator():
     assert e.peer == host.local and e.counts["hellos"] == 1
     assert host.counts["frames"] > 250
     assert math.isfinite(host.read().cable_force_n[0])
+
+
+def test_keyed_run_against_keyed_emulate_and_a_wrong_key(tmp_path):
+    """Real processes: the key reaches `hipexo emulate` through the environment and `hipexo
+    run` through a file; a run with another key gets no frame and a one-line error."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "HIPEXO_BRIDGE_KEY": KEY.hex()}
+    emu = subprocess.Popen(
+        [sys.executable, "-m", "hipexo", "emulate", "--port", "0", "--duration", "90", "--json",
+         "--out", str(tmp_path / "emu")], env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        line = emu.stderr.readline()
+        assert "authenticated (bridge key)" in line, line
+        port = int(line.split("udp://127.0.0.1:")[1].split()[0])
+        (tmp_path / "key").write_text(KEY.hex())
+        (tmp_path / "wrong").write_text(WRONG.hex())
+        base = [sys.executable, "-m", "hipexo", "run", "--device", f"udp://127.0.0.1:{port}",
+                "--json", "--no-live"]
+        plain_env = {k: v for k, v in os.environ.items() if k != "HIPEXO_BRIDGE_KEY"}
+        bad = subprocess.run(base + ["--duration", "1", "--key-file", str(tmp_path / "wrong"),
+                                     "--out", str(tmp_path / "bad")],
+                             capture_output=True, text=True, timeout=120, env=plain_env)
+        assert bad.returncode == 2, bad.stderr
+        assert "another bridge key" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+        good = subprocess.run(base + ["--duration", "1.5", "--key-file", str(tmp_path / "key"),
+                                      "--out", str(tmp_path / "good")],
+                              capture_output=True, text=True, timeout=120, env=plain_env)
+        assert good.returncode == 0, good.stderr
+        res = json.loads(good.stdout)
+        assert res["stop_reason"] == "duration"
+        assert res["device"]["unauthenticated"] == 0 and res["device"]["frames"] > 1000
+    finally:
+        emu.terminate()
+        out, _ = emu.communicate(timeout=20)
+    counts = json.loads(out)["counts"]
+    assert counts["unauthenticated"] >= 1  # the wrong key's HELLOs, counted
+    assert counts["hellos"] >= 1 and counts["byes"] == 1
