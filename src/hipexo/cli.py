@@ -52,6 +52,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("study", "study", "study"),
     ("run", "run", "run"),
     ("emulate", "emulate", "emulate"),
+    ("view", "view", "view"),
 ]
 
 
