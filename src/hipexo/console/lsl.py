@@ -65,7 +65,6 @@ class LslPublisher:
         self._thread = threading.Thread(target=self._run, name="hipexo-lsl", daemon=True)
         self._cursor = source.start_cursor()
         self._profile: tuple | None = None
-        self._faults = {"r": 0, "l": 0}
         self._started = False
         self.samples = 0
 
@@ -93,19 +92,18 @@ class LslPublisher:
         if prof != self._profile and prof[0] is not None:
             self._profile = prof
             self.marker("profile onset={:.1f} peak={:.1f} end={:.1f} magnitude={:.3f}".format(*prof))
-        cols = batch["cols"]
-        for leg in "rl":
-            codes = cols[f"fault_{leg}"].astype(int)
-            for i, code in enumerate(codes):
-                if code != self._faults[leg] and code:
-                    reason = safety.FAULT_REASONS.get(int(code), f"code {code}")
-                    self.marker(f"fault {leg} {reason}", float(stamps[i]))
-                self._faults[leg] = int(code)
+        t0_s = batch["t0_ns"] * 1e-9
+        for t_s, leg, code in batch.get("faults", []):  # found at the full 1 kHz rate
+            reason = safety.FAULT_REASONS.get(code, f"code {code}")
+            self.marker(f"fault {leg} {reason}", t0_s + t_s)
 
     def poll(self) -> None:
         """Push what is new (one call of the thread's loop)."""
         self._cursor, batch = self.source.read(self._cursor)
-        if batch is None or not len(batch["t"]) or not batch["t0_ns"]:
+        if batch is None or not batch["t0_ns"]:
+            return
+        if not len(batch["t"]):  # rows, none of them a decimated one: events only
+            self._events(batch, np.zeros(0))
             return
         stamps = batch["t0_ns"] * 1e-9 + batch["t"]
         data = np.column_stack([batch["cols"][name] for name in CHANNELS]).astype(np.float32)

@@ -52,6 +52,16 @@ def heel_strikes(t_s: np.ndarray, stride_pct: np.ndarray, prev_pct: float) -> np
     return t_s[np.flatnonzero(np.diff(s) < 0)]
 
 
+def fault_changes(t_s: np.ndarray, code: np.ndarray, leg: str, has_prev: bool) -> list:
+    """[t_s, leg, code] of each tick whose fault code changes to a non-zero one (found at the
+    full rate: a fault may last one tick, e.g. the remote stop ending the run). `has_prev`:
+    row 0 is the row before this batch (otherwise the first row counts against no fault)."""
+    prev = code[:-1] if has_prev else np.r_[0.0, code[:-1]]
+    now, t = (code[1:], t_s[1:]) if has_prev else (code, t_s)
+    hit = np.flatnonzero((now != prev) & (now != 0))
+    return [[float(t[i]), leg, int(now[i])] for i in hit]
+
+
 def _read_progress(path: Path | None) -> dict | None:
     """The optimiser's progress file (written atomically by `hipexo optimize`), or None."""
     if path is None:
@@ -89,6 +99,8 @@ class LiveSource:
         """Cursor of the first row of the last `CONSOLE_WINDOW_S` still in the ring."""
         ring = self.block.ring
         n = ring.written
+        if self.block.record.ticks == 0:
+            return n  # the loop has not started: what is there is the warm-up's row, not logged
         keep = min(int(CONSOLE_WINDOW_S * 1000), ring.capacity - 256)
         return max(0, n - keep)
 
@@ -107,10 +119,11 @@ class LiveSource:
             return n, None  # at 1 kHz within a read, but never show torn rows)
         col = self.col
         t = rows[:, col["t_s"]]
-        heel = []
+        heel, faults = [], []
         for leg in "rl":
             s = rows[:, col[f"stride_pct_{leg}"]]  # row 0: the one before (or the very first)
             heel += [[round(float(x), 4), leg] for x in heel_strikes(t[1:], s[1:], s[0])]
+            faults += fault_changes(t, rows[:, col[f"fault_{leg}"]], leg, first < cursor)
         keep = (idx % CONSOLE_DECIMATE == 0) & (idx >= cursor)
         cols = {name: rows[keep, col[name]] for name in CHANNELS}
         t_keep = t[keep]
@@ -121,7 +134,7 @@ class LiveSource:
             sample_mono_ns = t0_ns + int(t_keep[-1] * 1e9)
             wall = time.time() - (time.monotonic_ns() - sample_mono_ns) * 1e-9
         batch = {"t": t_keep, "cols": cols, "heel": heel, "wall": wall,
-                 "t0_ns": t0_ns}  # fmt: skip
+                 "t0_ns": t0_ns, "faults": faults}  # fmt: skip
         return n, batch
 
     def status(self) -> dict:
