@@ -192,3 +192,4 @@ CONSOLE_PROFILE_BOUNDS = {
 BRIDGE_KEY_ENV = "HIPEXO_BRIDGE_KEY"  # environment variable holding the UDP bridge key (hex)
 BRIDGE_HELLO_FLOOD_MAX = 64  # datagrams a bridge end drains per tick: a flood cannot stall it
 BRIDGE_SESSION_IDLE_S = 0.5  # a bound host silent this long frees the device for a new HELLO
+CONSOLE_RT_PRIORITY = 5  # SCHED_FIFO of the console where allowed: below the writer and loop

@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hipexo.config.defaults import CONSOLE_PORT
+from hipexo.config.defaults import CONSOLE_PORT, CONSOLE_RT_PRIORITY
 from hipexo.errors import InputError
 
 _CODE = "from hipexo.console.process import console_main; console_main()"
@@ -82,10 +82,12 @@ def start_console(
     bounds: dict | None = None,
     token: str | None = None,
     control_pid: int | None = None,
+    rt_priority: int | None = CONSOLE_RT_PRIORITY,
     ready_timeout_s: float = 30.0,
 ) -> ConsoleProcess:
     """Start a console process on `block` (a `SharedBlock` of a control process); returns
-    once it listens. `bounds`: keyword arguments of `ProfileBounds` (limits, body mass...)."""
+    once it listens. `bounds`: keyword arguments of `ProfileBounds` (limits, body mass...).
+    `rt_priority`: SCHED_FIFO priority of the console where allowed (None: normal)."""
     fd = getattr(block, "shared_fd", None)
     if fd is None:
         raise InputError("--console and --lsl need the control loop in its own process "
@@ -97,6 +99,7 @@ def start_console(
         "lsl": lsl, "token": token, "supervisor_pid": os.getpid(), "control_pid": control_pid,
         "progress_file": str(progress_file) if progress_file else None,
         "actions_file": str(actions_file) if actions_file else None, "bounds": bounds,
+        "rt_priority": rt_priority,
     }  # fmt: skip
     proc = subprocess.Popen([sys.executable, "-c", _CODE], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, pass_fds=(fd,))  # fmt: skip
@@ -135,6 +138,7 @@ class ConsoleLauncher:
     progress_file: Path | None = None
     actions_file: Path | None = None
     bounds: dict | None = None
+    rt_priority: int | None = CONSOLE_RT_PRIORITY
     announce: bool = True
     process: ConsoleProcess | None = field(default=None, init=False)
 
@@ -142,6 +146,7 @@ class ConsoleLauncher:
         self.process = start_console(
             block, host=self.host, port=self.port, http=self.http, lsl=self.lsl,
             progress_file=self.progress_file, actions_file=self.actions_file, bounds=self.bounds,
+            rt_priority=self.rt_priority,
         )  # fmt: skip
         if self.announce and self.process.url:
             sys.stderr.write(f"console: {self.process.url}\n")

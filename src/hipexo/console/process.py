@@ -3,8 +3,13 @@ serves the page (uvicorn) and/or the LSL outlets. Started by `hipexo.console.lau
 
 It never runs inside the control process and holds nothing the control process waits for:
 it reads the ring, the timing record and the control words, and writes only its own
-mailbox, the remote-stop word and the (only rising) command word. It runs at a lower
-priority (nice 5) than the supervisor, and far below the loop's SCHED_FIFO.
+mailbox, the remote-stop word and the (only rising) command word.
+
+Priority: where the OS allows, SCHED_FIFO at a low priority (default 5: below the log
+writer's 10 and the loop's 50, so it can never preempt either), because a STOP must not wait
+behind a busy machine: at normal priority on the loaded 2-core development VM the time from
+`POST /api/stop` to the zero command reached 42 ms (scheduling delay of this process), at
+priority 5 it stays at a few ms (benchmarks/bench_console.py). The process mostly sleeps.
 """
 
 from __future__ import annotations
@@ -37,8 +42,10 @@ def console_main() -> None:
     stdin, never on the command line; it answers ``{"port": P}`` on stdout when listening."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     cfg = json.loads(sys.stdin.read())
-    with contextlib.suppress(OSError):
-        os.nice(5)
+    rt = cfg.get("rt_priority")
+    if rt:
+        with contextlib.suppress(OSError, AttributeError):  # not allowed: normal priority
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(rt)))
     from hipexo.console.source import LiveSource
     from hipexo.runtime.shared import SharedBlock
 

@@ -10,7 +10,7 @@
   KEYS.forEach((k) => (buf[k] = []));
   let heel = []; // [t, leg]
   let newestWall = null, dirty = false, ended = false;
-  const stats = { messages: 0, ages_ms: [], paints: 0, last_t: null, ended: null };
+  const stats = { messages: 0, ages_ms: [], recv_ages_ms: [], paints: 0, last_t: null, ended: null };
   window.hipexoStats = stats;
 
   function api(path, body) {
@@ -64,12 +64,14 @@
     if (dirty) {
       dirty = false;
       trim();
+      const p0 = performance.now();
       const t = buf.t, fuse = t.map(() => cfg.fuse_n);
       pTr.setData([t, buf.dr, buf.ar]);
       pTl.setData([t, buf.dl, buf.al]);
       pF.setData([t, buf.fr, buf.fl, fuse]);
       pS.setData([t, buf.sr, buf.sl]);
       stats.paints++;
+      stats.paint_ms = (stats.paint_ms || 0) * 0.9 + 0.1 * (performance.now() - p0);
       if (newestWall !== null) { // sample time -> paint, both on this machine's wall clock
         const age = (performance.timeOrigin + performance.now()) - newestWall * 1000;
         stats.ages_ms.push(age);
@@ -89,6 +91,10 @@
     heel = heel.concat(m.hs);
     if (m.t.length) stats.last_t = m.t[m.t.length - 1];
     newestWall = m.wall === undefined ? null : m.wall;
+    if (newestWall !== null) {
+      stats.recv_ages_ms.push((performance.timeOrigin + performance.now()) - newestWall * 1000);
+      if (stats.recv_ages_ms.length > 2000) stats.recv_ages_ms.shift();
+    }
     dirty = true;
   }
   function endStream(message) {
