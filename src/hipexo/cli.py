@@ -56,6 +56,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("example", "example", "example"),
     ("optimize", "optimize", "optimize"),
     ("participants", "participants", "participants"),
+    ("view", "view", "view"),
 ]
 
 
