@@ -117,8 +117,10 @@ def run_session(
     since = 0
     for r in rows:
         since = 0 if r["kind"] in ("incumbent", "final") else since + (r["kind"] == "candidate")
-    if any(r["kind"] == "final" for r in rows):
-        return rows, "budget"
+    if rows and rows[-1]["kind"] == "final":
+        if cfg.budget_s - walked < MIN_BOUT_S:
+            return rows, "budget"
+        rows[-1]["kind"] = "incumbent"  # resumed with a larger budget: a re-measurement after all
     ending = "budget"
     last_bout = rows[-1]["bout_s"] if len(rows) > 1 else None
     try:
