@@ -69,6 +69,7 @@ def optimize(
     adaptation: str = typer.Option("remeasure", "--adaptation", help="remeasure (the incumbent, and BO models drift) or none."),
     resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
     device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
+    bind: str = typer.Option(None, "--bind", help="Live: local address for a non-loopback device."),
     breaths: str = typer.Option(None, "--breaths", help="Live: twin (SIMULATED) or a growing gas-export file."),
     gas_offset_s: float = typer.Option(0.0, "--gas-offset-s", help="Live: file time at the run's start, s."),
     gas_timeout_s: float = typer.Option(D.OPTIMIZE_GAS_TIMEOUT_S, "--gas-timeout-s", help="Live: safe stop when the file stops growing this long, s."),
@@ -102,7 +103,7 @@ def optimize(
         "participant": participant, "seed": seed, "cohort_seed": cohort_seed, "optimizer": names[0],
         "params": params, "bounds": bounds, "fixed": fixed, "mag_max": mag_max, "mass": mass,
         "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
-        "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "breaths": breaths,
+        "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
     }
     from hipexo.optimize import store

@@ -240,7 +240,8 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     opt = make_optimizer(s["optimizer"], space, s["seed"])
     cc, tc = build_configs({}, {"mass": mass, "magnitude": 0.0}, "flags")  # opens at Power-Off
     spec = SessionSpec(device=device, duration_s=None, controller=cc,
-                       twin=tc if device == "sim" else None, seed=s["seed"], rt_priority=50)
+                       twin=tc if device == "sim" else None, seed=s["seed"], rt_priority=50,
+                       bind=s.get("bind"))
     store.write_session(folder, {**s, "space": space.describe(), "simulated": breaths.simulated or device == "sim"})
     stop = threading.Event()
     result: dict = {"rows": rows, "ending": "stopped"}
