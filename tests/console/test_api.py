@@ -169,3 +169,19 @@ def test_heel_strikes_are_the_drops_of_the_stride_pct():
     t = np.arange(6) * 0.01
     np.testing.assert_allclose(heel_strikes(t, np.array([80, 95, 2, 10, 99, 0.5]), 70.0),
                                [0.02, 0.05])
+
+
+def test_status_shows_the_optimiser_progress_file(live, tmp_path):
+    _, block, *_ = live
+    progress = tmp_path / "optimize_progress.json"
+    src = LiveSource(block, progress_file=progress)
+    assert src.status()["optimizer"] is None  # not written yet
+    progress.write_text(json.dumps({
+        "evaluations": 3, "walking_min": 6.5, "simulated": True,
+        "last": {"params": {"end_pct": 40.0}, "estimated_change_pct": -4.2, "se_pct": 1.1},
+        "incumbent": {"params": {"end_pct": 44.6}, "estimated_change_pct": -6.0}}))
+    opt = src.status()["optimizer"]
+    assert opt["evaluations"] == 3 and opt["last"]["se_pct"] == 1.1
+    assert opt["incumbent"]["estimated_change_pct"] == -6.0 and opt["simulated"] is True
+    progress.write_text("{not json")  # caught mid-write by a reader: no crash, no data
+    assert src.status()["optimizer"] is None

@@ -31,17 +31,23 @@ def test_lsl_inlet_gets_the_channels_rate_time_stamps_and_markers(tmp_path):
     launcher = ConsoleLauncher(http=False, lsl=True, announce=False)
     on_start = launcher.on_start
 
-    def capture(block):
+    inlets = {}
+
+    def capture(block):  # before the loop starts: the recorder is connected from sample one
         block_box.append(block)
         on_start(block)
+        inlets["s"] = pylsl.StreamInlet(_resolve(SIGNAL_STREAM), max_buflen=60)
+        inlets["m"] = pylsl.StreamInlet(_resolve(MARKER_STREAM), max_buflen=60)
+        inlets["s"].open_stream(timeout=10)
+        inlets["m"].open_stream(timeout=10)
 
     launcher.on_start = capture
     run = RunInThread(SessionSpec(duration_s=30.0, seed=6), tmp_path / "run.h5", launcher)
     run.wait_console()
-    info = _resolve(SIGNAL_STREAM)
-    minfo = _resolve(MARKER_STREAM)
-    inlet = pylsl.StreamInlet(info, max_buflen=60)
-    markers = pylsl.StreamInlet(minfo, max_buflen=60)
+    while len(inlets) < 2:
+        assert run.thread.is_alive(), run.error
+        time.sleep(0.02)
+    inlet, markers = inlets["s"], inlets["m"]
     full = inlet.info()
     assert full.channel_count() == len(CHANNELS) == 12
     assert full.nominal_srate() == NOMINAL_RATE_HZ == 100.0
@@ -51,8 +57,6 @@ def test_lsl_inlet_gets_the_channels_rate_time_stamps_and_markers(tmp_path):
         labels.append(ch.child_value("label"))
         ch = ch.next_sibling()
     assert labels == CHANNELS
-    inlet.open_stream(timeout=10)
-    markers.open_stream(timeout=10)
     data, stamps = [], []
     t_end = time.monotonic() + 3.0
     while time.monotonic() < t_end:

@@ -28,7 +28,7 @@ def test_killing_the_console_leaves_the_loop_running_and_the_log_complete(tmp_pa
     run = RunInThread(SessionSpec(duration_s=3.0, seed=4), tmp_path / "run.h5", launcher)
     console = run.wait_console()
     base = console.url.split("?")[0]
-    while _get(base + "api/status", console.token)["state"] != "running":
+    while _get(base + "api/status", console.token)["t_s"] < 0.5:  # the loop is under way
         time.sleep(0.05)
     t_kill_ns = time.monotonic_ns()
     os.kill(console.pid, signal.SIGKILL)
@@ -55,15 +55,20 @@ def test_the_session_ending_closes_the_stream_with_a_message(tmp_path):
     console = run.wait_console()
     url = console.url.replace("http://", "ws://").replace("/?token=", "/ws?token=")
     kinds, end = [], None
-    with websockets.connect(url, open_timeout=10) as ws:
+    with websockets.connect(url, open_timeout=10) as ws, \
+            websockets.connect(url, open_timeout=10) as watcher:  # a second page watches
         for raw in ws:
             msg = json.loads(raw)
             kinds.append(msg["type"])
             if msg["type"] == "end":
                 end = msg["message"]
         code = ws.close_code
+        seen = [json.loads(raw) for raw in watcher]
     run.join()
     assert "data" in kinds and "status" in kinds
+    assert seen[-1] == {"type": "end", "message": end} and watcher.close_code == 1000
+    t_ws = [t for m in seen if m["type"] == "data" for t in m["t"]]
+    assert len(t_ws) > 100 and np.all(np.diff(t_ws) > 0)  # every batch, in order
     assert end == "The control process has ended (stop reason: duration). The stream is closed."
     assert code == 1000
     console.proc.wait(5)  # and the console process ends by itself
