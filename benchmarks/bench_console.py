@@ -111,16 +111,21 @@ def _one(tmp: Path, browser, k: int) -> dict:
     base = console.url.split("?")[0]
     page = None
     if browser is not None:
+        if not launcher.process:
+            raise RuntimeError("no console")
         page = browser.new_page()
         page.goto(console.url)
-        page.wait_for_function("hipexoStats.paints > 0", timeout=30_000)
+        page.wait_for_function("hipexoStats.paints > 0", timeout=90_000)
         _renice_browser(BROWSER_NICE)
     t_attach = time.monotonic()
     # wait for the stop time on the loop's clock
     while True:
         with urllib.request.urlopen(urllib.request.Request(
                 base + "api/status", headers={"Authorization": f"Bearer {console.token}"})) as r:
-            t_s = json.loads(r.read())["t_s"]
+            s = json.loads(r.read())
+        t_s = s["t_s"]
+        if s["ended"]:
+            raise RuntimeError(f"the run ended before the stop: {s['ended']}")
         if t_s >= RUN_S:
             break
         time.sleep(min(0.2, max(0.001, RUN_S - t_s - 0.01)))
