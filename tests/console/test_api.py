@@ -73,6 +73,11 @@ def test_websocket_needs_the_token():
             with client.websocket_connect("/ws"):
                 pass
         assert exc.value.status_code == 401
+        with pytest.raises(WebSocketDenialResponse) as exc:  # another site's page, with token
+            with client.websocket_connect(f"/ws?token={TOKEN}",
+                                          headers={"origin": "http://evil.example"}):
+                pass
+        assert exc.value.status_code == 403
         with client.websocket_connect(f"/ws?token={TOKEN}") as ws:
             first = ws.receive_json()
             assert first["type"] == "data"
