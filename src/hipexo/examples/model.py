@@ -20,22 +20,24 @@ import numpy as np
 #: (segment, mass fraction of body mass, length fraction of height) [Winter 2009, table 4.1]
 SEGMENTS = {"pelvis": (0.678, 0.0), "femur": (0.100, 0.245), "tibia": (0.0465, 0.246),
             "calcn": (0.0145, 0.152)}
-HIP_HALF_WIDTH_M = 0.09
+HIP_HALF_WIDTH_M = 0.09  # at 1.75 m; offsets scale with height
 COORDINATES = ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r", "knee_angle_r",
                "ankle_angle_r", "hip_flexion_l", "knee_angle_l", "ankle_angle_l")
 
 
-def _markers(lt: float, ls: float, lf: float) -> dict[str, tuple[str, tuple[float, float, float]]]:
-    out = {"RASI": ("pelvis", (0.10, 0.05, 0.12)), "LASI": ("pelvis", (0.10, 0.05, -0.12)),
-           "SACR": ("pelvis", (-0.10, 0.05, 0.0))}
-    for side, z in (("R", 1.0), ("L", -1.0)):
+def _markers(lt: float, ls: float, lf: float, k: float) -> dict[str, tuple[str, tuple[float, float, float]]]:
+    """Marker places; every offset scales with height (`k` = height / 1.75 m), so a taller
+    model is an exact uniform scale of a shorter one."""
+    out = {"RASI": ("pelvis", (0.10 * k, 0.05 * k, 0.12 * k)), "LASI": ("pelvis", (0.10 * k, 0.05 * k, -0.12 * k)),
+           "SACR": ("pelvis", (-0.10 * k, 0.05 * k, 0.0))}
+    for side, z in (("R", k), ("L", -k)):
         leg = side.lower()
-        out |= {f"{side}THI": (f"femur_{leg}", (0.05, -0.5 * lt, 0.06 * z)),
+        out |= {f"{side}THI": (f"femur_{leg}", (0.05 * k, -0.5 * lt, 0.06 * z)),
                 f"{side}KNE": (f"femur_{leg}", (0.0, -lt, 0.05 * z)),
-                f"{side}TIB": (f"tibia_{leg}", (0.04, -0.5 * ls, 0.05 * z)),
+                f"{side}TIB": (f"tibia_{leg}", (0.04 * k, -0.5 * ls, 0.05 * z)),
                 f"{side}ANK": (f"tibia_{leg}", (0.0, -ls, 0.04 * z)),
-                f"{side}HEE": (f"calcn_{leg}", (-0.05, -0.04, 0.0)),
-                f"{side}TOE": (f"calcn_{leg}", (lf - 0.05, -0.04, 0.0))}
+                f"{side}HEE": (f"calcn_{leg}", (-0.05 * k, -0.04 * k, 0.0)),
+                f"{side}TOE": (f"calcn_{leg}", (lf - 0.05 * k, -0.04 * k, 0.0))}
     return out
 
 
@@ -46,6 +48,7 @@ def build_leg_model(mass_kg: float = 70.0, height_m: float = 1.75, name: str = "
     from hipexo.config.defaults import GRAVITY_M_PER_S2
 
     lt, ls, lf = (SEGMENTS[s][1] * height_m for s in ("femur", "tibia", "calcn"))
+    k = height_m / 1.75
     model = osim.Model()
     model.setName(name)
     model.setGravity(osim.Vec3(0, -GRAVITY_M_PER_S2, 0))
@@ -57,11 +60,11 @@ def build_leg_model(mass_kg: float = 70.0, height_m: float = 1.75, name: str = "
         model.addBody(b)
         return b
 
-    pelvis = body("pelvis", SEGMENTS["pelvis"][0], 0.5, 0.3)
+    pelvis = body("pelvis", SEGMENTS["pelvis"][0], 0.5 * k, 0.3 * k)
     planar = osim.PlanarJoint("ground_pelvis", model.getGround(), osim.Vec3(0), osim.Vec3(0),
                               pelvis, osim.Vec3(0), osim.Vec3(0))
-    for k, cname in enumerate(("pelvis_tilt", "pelvis_tx", "pelvis_ty")):
-        planar.upd_coordinates(k).setName(cname)
+    for i, cname in enumerate(("pelvis_tilt", "pelvis_tx", "pelvis_ty")):
+        planar.upd_coordinates(i).setName(cname)
     model.addJoint(planar)
     flip = osim.Vec3(0, math.pi, 0)  # joint z axis reversed: flexion positive
     for leg, z in (("r", 1.0), ("l", -1.0)):
@@ -69,7 +72,7 @@ def build_leg_model(mass_kg: float = 70.0, height_m: float = 1.75, name: str = "
         tibia = body(f"tibia_{leg}", SEGMENTS["tibia"][0], ls, -0.433 * ls)
         calcn = body(f"calcn_{leg}", SEGMENTS["calcn"][0], lf, 0.0)
         joints = (
-            osim.PinJoint(f"hip_{leg}", pelvis, osim.Vec3(0, 0, HIP_HALF_WIDTH_M * z), osim.Vec3(0),
+            osim.PinJoint(f"hip_{leg}", pelvis, osim.Vec3(0, 0, HIP_HALF_WIDTH_M * k * z), osim.Vec3(0),
                           femur, osim.Vec3(0), osim.Vec3(0)),
             osim.PinJoint(f"knee_{leg}", femur, osim.Vec3(0, -lt, 0), flip, tibia, osim.Vec3(0), flip),
             osim.PinJoint(f"ankle_{leg}", tibia, osim.Vec3(0, -ls, 0), osim.Vec3(0), calcn, osim.Vec3(0),
@@ -80,7 +83,7 @@ def build_leg_model(mass_kg: float = 70.0, height_m: float = 1.75, name: str = "
             model.addJoint(joint)
     bodies = {b: model.getBodySet().get(b) for b in ["pelvis"] + [f"{s}_{leg}" for s in
               ("femur", "tibia", "calcn") for leg in "rl"]}
-    for mname, (bname, loc) in _markers(lt, ls, lf).items():
+    for mname, (bname, loc) in _markers(lt, ls, lf, k).items():
         model.addMarker(osim.Marker(mname, bodies[bname], osim.Vec3(*loc)))
     model.finalizeConnections()
     return model
