@@ -130,7 +130,7 @@ def test_heel_strike_storm_faults_latched_and_never_rearms(storm, stride):
         first_hs = t + low if first_hs is None else first_hs
         t += low + high
     rec = rig.run(s)
-    k = int(np.searchsorted(s.t, first_hs - 1e-9))
+    k = int(np.argmax(s.t >= first_hs))  # the first 600 N sample (the same comparison as above)
     assert not rec[:k, 3].any()
     assert rec[k, 3].tolist() == [safety.IMPLAUSIBLE_STRIDE, safety.OTHER_LEG]
     # > 6 s of normal walking after the storm: no torque, no assistance, the fault stays
