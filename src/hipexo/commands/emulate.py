@@ -57,6 +57,12 @@ def emulate(
     device = SimulatedDevice(
         twin=twin, mass_kg=cc.body_mass_kg, seed=seed, max_duration_s=(duration or 3600.0) + 5.0
     )
+    # Compile the twin's njit code before the port is announced: with a cold numba cache (a
+    # first run, or changed sources: hipexo.control.jit_cache) the first frames would come
+    # seconds late, after a host's connect timeout. A throw-away device, as the session does.
+    warm = SimulatedDevice(twin=twin, mass_kg=cc.body_mass_kg, seed=seed, max_duration_s=2.0)
+    warm.read()
+    warm.command_velocity([0.0, 0.0])
     try:
         server = DeviceEmulator(device, host, port, injection=inj, v_max_m_per_s=twin.v_max_m_per_s)
     except OSError as exc:
