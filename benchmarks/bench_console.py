@@ -92,7 +92,7 @@ def _renice_browser(niceness: int) -> int:
 def _one(tmp: Path, browser, k: int) -> dict:
     """One run, with the page open (browser) or not; stopped through the API at RUN_S."""
     from hipexo.console.launch import ConsoleLauncher
-    from hipexo.runtime.logfile import read_log
+    from hipexo.io.logfile import read_log
     from hipexo.runtime.session import SessionSpec
     from hipexo.runtime.supervisor import supervise
 

@@ -9,7 +9,7 @@ import pytest
 
 from hipexo.console.launch import ConsoleLauncher
 from hipexo.runtime import shared as M
-from hipexo.runtime.logfile import read_log
+from hipexo.io.logfile import read_log
 from hipexo.runtime.session import SessionSpec
 
 from .conftest import RunInThread

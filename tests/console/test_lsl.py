@@ -8,7 +8,7 @@ import pytest
 from hipexo.console.launch import ConsoleLauncher
 from hipexo.console.lsl import MARKER_STREAM, NOMINAL_RATE_HZ, SIGNAL_STREAM
 from hipexo.console.source import CHANNELS
-from hipexo.runtime.logfile import read_log
+from hipexo.io.logfile import read_log
 from hipexo.runtime.session import SessionSpec
 
 from .conftest import RunInThread

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from hipexo.console.launch import ConsoleLauncher
-from hipexo.runtime.logfile import read_log
+from hipexo.io.logfile import read_log
 from hipexo.runtime.session import SessionSpec
 
 from .conftest import RunInThread

@@ -11,7 +11,7 @@ import pytest
 
 from hipexo.console.source import CHANNELS, PLOTTED, ReplaySource
 from hipexo.runtime import shared as M
-from hipexo.runtime.logfile import write_log
+from hipexo.io.logfile import write_log
 from hipexo.runtime.session import ControlSession, SessionSpec, shared_block
 
 

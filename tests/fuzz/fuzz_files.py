@@ -62,7 +62,7 @@ def write_moments_sto(path: Path, scale: float = 1.0) -> Path:
 
 def write_grf_log(path: Path) -> Path:
     """The vertical GRF of `gait` as a hipexo HDF5 log."""
-    from hipexo.runtime.logfile import write_log
+    from hipexo.io.logfile import write_log
 
     t, fr, fl = gait()
     return write_log(path, {"t_s": t, "grf_vertical_n_r": fr[:, 1], "grf_vertical_n_l": fl[:, 1],

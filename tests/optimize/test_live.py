@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hipexo.cli import main
-from hipexo.runtime.logfile import read_log
+from hipexo.io.logfile import read_log
 
 pytestmark = pytest.mark.skipif(not os.environ.get("HIPEXO_SLOW"), reason="slow: set HIPEXO_SLOW=1")
 

@@ -83,7 +83,7 @@ def test_a_log_whose_control_process_died_is_not_marked_complete(tmp_path):
 
     import pytest
 
-    from hipexo.runtime.logfile import read_log
+    from hipexo.io.logfile import read_log
     from hipexo.runtime.supervisor import supervise
 
     spec = SessionSpec(duration_s=20.0, rt_priority=None, seed=2)

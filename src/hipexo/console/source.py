@@ -199,7 +199,7 @@ class ReplaySource:
     controls = False
 
     def __init__(self, log_path: Path, speed: float = 1.0) -> None:
-        from hipexo.runtime.logfile import read_log
+        from hipexo.io.logfile import read_log
 
         signals, attrs = read_log(Path(log_path))
         missing = [n for n in ("t_s", *CHANNELS) if n not in signals]

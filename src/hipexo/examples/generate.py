@@ -59,7 +59,7 @@ def _breaths(folder: Path, seed: int) -> dict:
 def _trial(folder: Path, seed: int) -> dict:
     """The twin's trial: a hipexo log, GRF (.mot, C3D), moments; returns what the others need."""
     from hipexo.control.config import ControllerConfig, ProfileParams
-    from hipexo.runtime.logfile import write_log
+    from hipexo.io.logfile import write_log
     from hipexo.twin.config import TwinConfig
     from hipexo.twin.gait_kinetics import belt_kinetics, total_hip_moment_nm
     from hipexo.twin.trial import run_trial

@@ -277,7 +277,7 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     if "error" in result:
         raise result["error"]
     rows = result["rows"]
-    from hipexo.runtime.logfile import read_log
+    from hipexo.io.logfile import read_log
 
     signals, _ = read_log(run.log)
     changes = profile_changes_in_log(signals, mass)
