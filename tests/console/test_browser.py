@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from hipexo.console.launch import ConsoleLauncher
-from hipexo.runtime import shared as M
 from hipexo.io.logfile import read_log
+from hipexo.runtime import shared as M
 from hipexo.runtime.session import SessionSpec
 
 from .conftest import RunInThread

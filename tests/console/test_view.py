@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from hipexo.console.source import CHANNELS, PLOTTED, ReplaySource
-from hipexo.runtime import shared as M
 from hipexo.io.logfile import write_log
+from hipexo.runtime import shared as M
 from hipexo.runtime.session import ControlSession, SessionSpec, shared_block
 
 
