@@ -60,29 +60,30 @@ def _no_survivors(pgid: int) -> bool:
     return True
 
 
+def _interrupt_after(args: list[str], cache, n: int) -> tuple[str, dict]:
+    """Start, interrupt once `n` results are cached; check the clean stop; (the one message
+    line, {cache file: mtime})."""
+    proc = _start(args)
+    _wait_for_files(proc, cache, "*.json", n, 120)
+    rc, _, err, took = _interrupt(proc)
+    assert took < STOP_WITHIN_S, f"took {took:.2f} s to stop"
+    assert rc == 130 and "Traceback" not in err and "KeyboardInterrupt" not in err
+    line = [x for x in err.splitlines() if "interrupted" in x]
+    assert len(line) == 1, err
+    time.sleep(0.5)
+    assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
+    return line[0], {p.name: p.stat().st_mtime_ns for p in cache.glob("*.json")}
+
+
 def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
     out = tmp_path / "study"
     args = ["study", "--participants", "2", "--time-scale", "0.1", "--out", str(out)]
-    proc = _start(args)
-    _wait_for_files(proc, out / "cache", "*.json", 2, 120)
-    rc, _, err, took = _interrupt(proc)
-    assert took < STOP_WITHIN_S, f"took {took:.2f} s to stop"
-    assert rc == 130
-    assert "Traceback" not in err and "KeyboardInterrupt" not in err
-    first = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
-    assert len(first) >= 2
-    line = [x for x in err.splitlines() if "interrupted" in x]
-    assert len(line) == 1 and f"{len(first)} of 24 trials are finished" in line[0], err
-    assert f"to resume, run the same command with --out {out}" in line[0]
-    time.sleep(0.5)
-    assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
+    line, first = _interrupt_after(args, out / "cache", 2)
+    assert len(first) >= 2 and f"{len(first)} of 24 trials are finished" in line
+    assert f"to resume, run the same command with --out {out}" in line
     # the rerun takes the finished trials from the cache (they are not rewritten) and runs on
-    proc = _start(args)
-    _wait_for_files(proc, out / "cache", "*.json", len(first) + 2, 120)
-    rc, _, err, took = _interrupt(proc)
-    assert rc == 130 and took < STOP_WITHIN_S and "Traceback" not in err
-    assert f"({len(first)} from an earlier run)" in err
-    again = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
+    line, again = _interrupt_after(args, out / "cache", len(first) + 2)
+    assert f"({len(first)} from an earlier run)" in line
     assert {k: again[k] for k in first} == first
     assert len(again) >= len(first) + 2
 
@@ -90,17 +91,8 @@ def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
 def test_tune_stops_at_once_keeps_points_and_resumes(tmp_path):
     out = tmp_path / "tune"
     args = ["tune", "--duration", "30", "--seeds", "1", "--out", str(out)]
-    proc = _start(args)
-    _wait_for_files(proc, out / "cache", "*.json", 3, 120)
-    rc, _, err, took = _interrupt(proc)
-    assert took < STOP_WITHIN_S, f"took {took:.2f} s to stop"
-    assert rc == 130 and "Traceback" not in err and "KeyboardInterrupt" not in err
-    first = {p.name: p.stat().st_mtime_ns for p in (out / "cache").glob("*.json")}
-    line = [x for x in err.splitlines() if "interrupted" in x]
-    assert len(line) == 1 and f"{len(first)} tuning points are finished" in line[0], err
-    assert f"--out {out}" in line[0]
-    time.sleep(0.5)
-    assert _no_survivors(proc.pid), "worker processes outlived the interrupt"
+    line, first = _interrupt_after(args, out / "cache", 3)
+    assert f"{len(first)} tuning points are finished" in line and f"--out {out}" in line
     # the rerun finishes; the stored points are taken, not simulated again (nor rewritten)
     done = subprocess.run([sys.executable, "-m", "hipexo", *args, "--json"], capture_output=True,
                           text=True, timeout=300)
