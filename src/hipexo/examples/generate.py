@@ -1,6 +1,6 @@
 """`hipexo example DIR`: one small file of every input hipexo reads, all SIMULATED.
 
-Everything comes from the twin (one 40-s assisted trial of a virtual participant, the breath
+Everything comes from the twin (one 30-s assisted trial of a virtual participant, the breath
 generator) or from the generated OpenSim model (`hipexo.examples.model`), and every file says
 SIMULATED (a comment line, a header line ``simulated=yes``, a log attribute or, in C3D and
 TRC files that have no place for it, the README beside them). Layout of DIR:
@@ -28,8 +28,9 @@ import numpy as np
 
 from hipexo.config.defaults import BELT_SPEED_M_PER_S, SIMULATED_LABEL
 
-TRIAL_S = 40.0  # the example trial; its last 20 s are written
-WINDOW_S = 20.0
+TRIAL_S = 30.0  # the example trial; its last 15 s are written
+WINDOW_S = 15.0
+TRC_S = 6.0  # walk.trc: the first 6 s of that window (OpenSim's IK is the slow step)
 EXAMPLE_MASS_KG = 70.0
 EXAMPLE_HEIGHT_M = 1.75
 
@@ -142,7 +143,8 @@ def _markers(folder: Path, tr: dict) -> dict:
     ts = tr["t"][::10]
     # the pelvis stays put, as on a treadmill seen from the lab: the hip's extension in stance
     # carries the stance foot back (the belt), its flexion in swing brings it forward
-    trc = write_trc(folder / "walk.trc", ts, labels, xyz)
+    n_trc = int(TRC_S * 100)
+    trc = write_trc(folder / "walk.trc", ts[:n_trc], labels, xyz[:n_trc])
     still = {k: np.zeros(20) for k in coords} | {"pelvis_ty": np.full(20, 0.94)}
     s_labels, s_xyz = marker_paths(build_leg_model(EXAMPLE_MASS_KG, EXAMPLE_HEIGHT_M * 1.06), still)
     static = write_trc(folder / "static.trc", np.arange(20) / 100.0, s_labels, s_xyz)
@@ -196,7 +198,7 @@ trial/ik.mot, id.sto    hip angles (deg) and inverse-dynamics hip moments (N m, 
 trial/exo.h5            hipexo log: GRF, hip angles, load-cell force (measured_force_n_r/_l)
 trial/walk.c3d          two force platforms (1 left, 2 right) and markers (mm, z up): a treadmill
                         ({belt:g} m/s) seen from the lab, the pelvis still, the stance foot moving back
-trial/walk.trc, static.trc, model.osim  markers and the generated OpenSim leg model (m, y up)
+trial/walk.trc, static.trc, model.osim  markers (6 s) and the generated OpenSim leg model (m, y up)
 study/                  a --data study folder: 2 participants, protocol time scale 0.1
 """
 
