@@ -36,7 +36,7 @@
   }
   function mk(el, series, opts) {
     return new uPlot(Object.assign({
-      width: width(), height: 160, legend: { show: true }, cursor: { show: false },
+      width: width(), height: 160, legend: { show: true, live: false }, cursor: { show: false },
       scales: { x: { time: false } }, axes: [{ label: "t (s)" }, {}],
       series: [{ label: "t" }].concat(series),
     }, opts || {}), [[]].concat(series.map(() => [])), $(el));
