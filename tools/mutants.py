@@ -174,15 +174,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
     ap.add_argument("--recheck", action="store_true",
                     help="test the survivors of earlier runs again (after adding tests)")
+    ap.add_argument("--report", action="store_true", help="only list what the sessions hold")
     ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
     args = ap.parse_args(argv)
     WORK.mkdir(exist_ok=True)
+    selected = [m for m in MODULES if not args.only or Path(m).name in args.only]
+    if args.report:
+        dbs = {m: sorted(WORK.glob(f"{Path(m).stem}-*.sqlite")) for m in selected}
+        return _print({m: _outcomes(d[-1]) for m, d in dbs.items() if d})
     _copy_tree()
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(TREE / "src"),
            "HIPEXO_PROPERTY_EXAMPLES": str(args.examples)}  # fmt: skip
     os.environ.update(env)
     # baseline: every focused test must pass unmutated, else each mutant would count as killed
-    selected = [m for m in MODULES if not args.only or Path(m).name in args.only]
     files = sorted({a for m in selected for a in MODULES[m] if a.startswith("tests/")})
     base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
                            "no:cacheprovider", *files], cwd=TREE, env=env)  # fmt: skip
@@ -203,6 +207,10 @@ def main(argv: list[str] | None = None) -> int:
             except subprocess.TimeoutExpired:
                 pass  # the budget is spent: what is left stays pending for the next run
         report[module] = _outcomes(db)
+    return _print(report)
+
+
+def _print(report: dict) -> int:
     total = {k: sum(r["counts"][k] for r in report.values()) for k in
              ("killed", "survived", "timeout", "incompetent", "pending", "equivalent")}  # fmt: skip
     for module, r in report.items():
