@@ -182,3 +182,14 @@ def test_diagnostic_counters_count_ticks_and_heel_strikes(walker):
     assert w.c.shared[S.S_N_TICKS] == 5000
     # contacts at 0.2, 1.3, 2.4, 3.5, 4.6 s (right) and 0.75, 1.85, 2.95, 4.05 s (left)
     assert list(w.c.legs[:, S.L_N_HS]) == [5.0, 4.0]
+
+
+def test_a_negative_ramp_duration_is_stored_as_zero():
+    from hipexo.control import state as S
+    from hipexo.control.controller import Controller
+
+    c = Controller()
+    c.ramp_down(-1.0)
+    assert c.shared[S.S_RAMP_DUR] == 0.0 and c.shared[S.S_RAMP_PENDING] == 1.0
+    c.ramp_down(0.25)
+    assert c.shared[S.S_RAMP_DUR] == 0.25

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from tick_driver import DT, STRIDE_S, Rig, assisting_rig
 
 from hipexo.control import safety
+from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig, ProfileParams
 from hipexo.control.controller import Controller
 
@@ -221,3 +222,17 @@ def test_reset_clears_a_clock_fault_at_once_after_time_stepped_back(back_s):
         t = s.t[1] + j * DT
         c.tick(t, z, np.full(2, 20.0), z, 10**6 + j, False, t)
     assert not c.fault.any()
+
+
+def test_a_false_heel_strike_right_after_arming_faults():
+    # the third accepted stride arms the right leg at its heel strike at 3.5 s (N = 3 exactly);
+    # its very next heel strike comes 0.4 s later (a dip in stance): a phase jump, latched
+    rig = Rig()
+    rec = rig.run(rig.streams(3600))
+    assert rig.legs[0, S.L_N_ACC] == 3 and rec[-1, 4, 0] == 1.0 and not rec[:, 3].any()
+    s = rig.streams(2000)
+    s.grf[(s.t >= 3.75) & (s.t < 3.9), 0] = 0.0
+    rec = rig.run(s)
+    k = int(np.argmax(s.t >= 3.9))
+    assert not rec[:k, 3].any()
+    assert rec[k, 3].tolist() == [safety.IMPLAUSIBLE_STRIDE, safety.OTHER_LEG]
