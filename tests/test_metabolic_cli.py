@@ -9,7 +9,7 @@ import pytest
 from hipexo.cli import main
 from hipexo.twin.breath import simulate_breaths, write_breath_csv
 
-QUIET = dict(noise_cv=0.0, rer_noise_cv=0.0, drift_cv=0.0)
+QUIET = dict(noise_cv=0.0, rer_noise_cv=0.0, drift_cv=0.0, tau_cv=0.0, fast_fraction=0.0)
 MASS = 65.3
 # a 5-min condition at 220 W, then a 2-min condition at 280 W starting at 300 s
 SCHEDULE = [(0.0, 300.0, 220.0), (300.0, 420.0, 280.0)]
