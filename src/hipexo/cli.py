@@ -58,6 +58,8 @@ COMMANDS: list[tuple[str, str, str]] = [
 def _register() -> None:
     import importlib
 
+    if app.registered_commands:  # once per process: main() may run many times (tests, fuzzing)
+        return
     for name, module, function in COMMANDS:
         mod = importlib.import_module(f"hipexo.commands.{module}")
         app.command(name)(getattr(mod, function))

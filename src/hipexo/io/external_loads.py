@@ -80,8 +80,9 @@ def read_external_loads(path: Path | str) -> ExternalLoadsSpec:
         root = ET.parse(path).getroot()
     except FileNotFoundError:
         raise InputError(f"{path}: no such file") from None
-    except (ET.ParseError, OSError) as exc:
-        raise InputError(f"{path}: not valid XML ({exc})") from None
+    except (ET.ParseError, OSError, LookupError, ValueError, RecursionError) as exc:
+        # LookupError: an unknown encoding in the XML declaration
+        raise InputError(f"{path}: not valid XML ({' '.join(str(exc).split()) or type(exc).__name__})") from None
     loads = root if root.tag == "ExternalLoads" else root.find("ExternalLoads")
     if loads is None:
         raise InputError(f"{path}: no <ExternalLoads> element")

@@ -1,0 +1,421 @@
+"""The fuzz corpus: valid files of every format, mutated the way hostile or careless input is,
+through every command that reads them, in this process, each under a time limit.
+
+The contract for every case: exit 0 with results inside the plausibility ranges
+(`hipexo.config.plausibility`), or exit 2 with one line on stderr; never exit 1, a traceback
+or a hang. Hypothesis is seeded (derandomize) and bounded, so a CI run is the same >= 500 cases
+every time; `FUZZ_SCALE=4` multiplies the cases for a longer local hunt.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+import fuzz_files as FF
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, note, settings
+from hypothesis import strategies as st
+
+from hipexo.config import plausibility as P
+
+SCALE = float(os.environ.get("FUZZ_SCALE", "1"))
+CASE_TIMEOUT_S = 20.0
+STATS: Counter = Counter()
+
+
+def _settings(n: int):
+    # no shrinking: a failing case is reported as generated (shrinking a 20 s case takes hours)
+    return settings(max_examples=max(1, int(n * SCALE)), derandomize=True, deadline=None,
+                    database=None, suppress_health_check=list(HealthCheck),
+                    phases=[Phase.explicit, Phase.generate], report_multiple_bugs=False,
+                    print_blob=False)
+
+
+# --- mutations of bytes ---------------------------------------------------------------------
+NASTY = [b"nan", b"NaN", b"inf", b"-inf", b"1e308", b"-1e308", b"9" * 400, b"-0", b"TRUE",
+         b"FALSE", b"", b" ", b"0", b"-5", b"1e-300", b"0x1F", b"1,5", b"\xff\xfe", b"\x00",
+         b"\xef\xbb\xbf", b"NULL", b"1e999", b"'", b'"', b"\t", b";"]
+
+OPS = st.sampled_from([
+    "truncate", "garbage", "nasty_number", "drop_line", "dup_line", "swap_lines", "crlf",
+    "bom", "utf16", "separator_semicolon", "separator_tab", "decimal_comma", "scale_1000",
+    "scale_0.001", "negate", "rename_header", "drop_column", "dup_column", "empty", "cr_only",
+])
+
+
+def _numbers(data: bytes):
+    import re
+
+    return list(re.finditer(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?", data))
+
+
+def mutate(data: bytes, op: str, a: int, b: int, header_line: int) -> bytes:
+    """One mutation of a text file's bytes; `a`, `b` choose where, `header_line` the header."""
+    lines = data.split(b"\n")
+    n = max(len(lines), 1)
+    if op == "truncate":
+        return data[: a % max(len(data), 1)]
+    if op == "garbage":
+        k = a % max(len(data), 1)
+        return data[:k] + bytes((b * 37 + i * 101) % 256 for i in range(1 + b % 64)) + data[k:]
+    if op == "nasty_number":
+        nums = _numbers(data)
+        if not nums:
+            return data
+        m = nums[a % len(nums)]
+        return data[: m.start()] + NASTY[b % len(NASTY)] + data[m.end():]
+    if op == "drop_line":
+        del lines[a % n]
+    elif op == "dup_line":
+        lines.insert(a % n, lines[a % n])
+    elif op == "swap_lines":  # non-monotonic time
+        i, j = a % n, b % n
+        lines[i], lines[j] = lines[j], lines[i]
+    elif op == "crlf":
+        return data.replace(b"\n", b"\r\n")
+    elif op == "cr_only":
+        return data.replace(b"\n", b"\r")
+    elif op == "bom":
+        return b"\xef\xbb\xbf" + data
+    elif op == "utf16":
+        return data.decode("utf-8", "replace").encode("utf-16")
+    elif op == "separator_semicolon":
+        return data.replace(b",", b";").replace(b"\t", b";")
+    elif op == "separator_tab":
+        return data.replace(b",", b"\t")
+    elif op == "decimal_comma":
+        return data.replace(b".", b",")
+    elif op in ("scale_1000", "scale_0.001", "negate"):
+        factor = {"scale_1000": 1000.0, "scale_0.001": 0.001, "negate": -1.0}[op]
+        out, last = [], 0
+        for m in _numbers(data)[header_line * 0:]:
+            out += [data[last : m.start()], b"%.6g" % (float(m.group()) * factor)]
+            last = m.end()
+        return b"".join(out) + data[last:]
+    elif op == "rename_header":
+        h = header_line % n
+        lines[h] = lines[h].replace(b"_", b"-", 1 + a % 3)
+    elif op in ("drop_column", "dup_column"):
+        sep = b"\t" if b"\t" in lines[header_line % n] else b","
+        for i, line in enumerate(lines):
+            cells = line.split(sep)
+            if len(cells) > 1 and i >= header_line:
+                k = a % len(cells)
+                cells = cells[:k] + cells[k + 1 :] if op == "drop_column" else cells[: k + 1] + cells[k:]
+                lines[i] = sep.join(cells)
+    elif op == "empty":
+        return b""
+    return b"\n".join(lines)
+
+
+MUTATIONS = st.lists(st.tuples(OPS, st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
+                     max_size=3)
+
+
+def _apply(data: bytes, muts, header_line: int) -> bytes:
+    for op, a, b in muts:
+        data = mutate(data, op, a, b, header_line)
+    return data
+
+
+# --- running one case --------------------------------------------------------------------------
+def run_case(kind: str, argv, check_result) -> None:
+    """Run one command, assert the contract and, on exit 0, the plausibility of its result."""
+    note(f"hipexo {' '.join(map(str, argv))}")
+    t0 = time.perf_counter()
+    code, out, err = FF.cli(argv, timeout_s=CASE_TIMEOUT_S)
+    STATS["cases"] += 1
+    STATS[f"{kind}:exit{code}"] += 1
+    STATS["seconds"] += time.perf_counter() - t0
+    FF.assert_contract(code, out, err, as_json="--json" in argv)
+    if code == 0:
+        check_result(json.loads(out))
+
+
+def _metabolic_ok(res):
+    P.check_body_mass(res["body_mass_kg"], "fuzz")
+    P.check_metabolic_w_per_kg(res["gross_w_per_kg"], "fuzz")
+
+
+def _biomech_ok(res):
+    P.check_body_mass(res["mass_kg"], "fuzz")
+    for leg, rates in res["work_rate_w_per_kg"].items():
+        for burst, rate in rates.items():
+            assert rate is not None and np.isfinite(rate), (leg, burst, rate)
+            # work per stride bound / the shortest plausible stride (0.6 s)
+            assert abs(rate) <= P.D.PLAUSIBLE_WORK_PER_STRIDE_J_PER_KG / 0.6, (leg, burst, rate)
+    if res.get("hip_bio_moment_mean_nm_per_kg") is not None:
+        assert abs(res["hip_bio_moment_mean_nm_per_kg"]) <= P.D.PLAUSIBLE_HIP_MOMENT_NM_PER_KG
+
+
+def _exit_ok(res):
+    assert isinstance(res, dict)
+
+
+# --- the valid files, built once ------------------------------------------------------------------
+_BASE = Path(tempfile.mkdtemp(prefix="hipexo-fuzz-"))
+GOOD = {
+    "breath.csv": FF.breath_csv_text().encode(),
+    "grf.mot": FF.write_grf_mot(_BASE / "grf.mot").read_bytes(),
+    "moments.sto": FF.write_moments_sto(_BASE / "moments.sto").read_bytes(),
+    "loads.xml": None,
+    "config.toml": b"duration_s = 1\nseed = 3\n[controller]\nkp = 80\n[controller.profile]\n"
+                   b"end_pct = 40.0\n[twin]\nspring_stiffness_n_per_m = 5000\n",
+}
+
+
+def _loads_xml() -> bytes:
+    from hipexo.io.external_loads import ExternalForceSpec, ExternalLoadsSpec, write_external_loads
+
+    spec = ExternalLoadsSpec(forces=(ExternalForceSpec("right", "calcn_r", "R_v"),
+                                     ExternalForceSpec("left", "calcn_l", "L_v")), datafile="grf.mot")
+    return write_external_loads(_BASE / "loads.xml", spec).read_bytes()
+
+
+GOOD["loads.xml"] = _loads_xml()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _no_pixels():
+    """The corpus checks exit codes and numbers, not pictures: figures are built as usual but
+    not laid out or rendered (rendering is ~90 % of a command's time; the command tests check
+    the PNGs). A placeholder PNG signature is written where the figure would be."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    def savefig(self, fname, *args, **kwargs):
+        Path(fname).write_bytes(b"\x89PNG\r\n\x1a\n")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Figure, "savefig", savefig)
+        mp.setattr(Figure, "tight_layout", lambda self, *a, **k: None)
+        yield
+
+
+def _warm_up() -> None:
+    """One valid run of each command first: imports and compilation are not a case's time."""
+    d = Path(tempfile.mkdtemp(dir=_BASE))
+    (d / "b.csv").write_bytes(GOOD["breath.csv"])
+    (d / "g.mot").write_bytes(GOOD["grf.mot"])
+    for argv in (["metabolic", d / "b.csv", "--json", "--out", d / "o1"],
+                 ["biomech", "--grf", d / "g.mot", "--right", "R_v", "--left", "L_v", "--json",
+                  "--out", d / "o2"]):
+        code, _, err = FF.cli(argv, timeout_s=300)
+        assert code == 0, err
+
+
+_warm_up()
+
+
+def _case_dir() -> Path:
+    return Path(tempfile.mkdtemp(dir=_BASE))
+
+
+SPECIAL = st.sampled_from(["dir", "fifo", "devzero", "missing", "empty"])
+
+
+def _special(path: Path, which: str) -> Path:
+    if which == "dir":
+        path.mkdir()
+    elif which == "fifo":
+        os.mkfifo(path)
+    elif which == "devzero":
+        path.symlink_to("/dev/zero")
+    elif which == "empty":
+        path.write_bytes(b"")
+    return path
+
+
+# --- the corpus ------------------------------------------------------------------------------------
+@_settings(170)
+@given(muts=MUTATIONS, with_mass=st.booleans(), method=st.sampled_from(["mean", "exp"]))
+def test_fuzz_metabolic_csv(muts, with_mass, method):
+    d = _case_dir()
+    f = d / "breath.csv"
+    f.write_bytes(_apply(GOOD["breath.csv"], muts, header_line=1))
+    argv = ["metabolic", f, "--method", method, "--json", "--out", d / "out"]
+    argv += ["--mass", "70"] if with_mass else []
+    argv += ["--start", "60"] if method == "exp" else []
+    run_case("metabolic-csv", argv, _metabolic_ok)
+
+
+@_settings(25)
+@given(cut=st.integers(0, 10**6), flip=st.integers(0, 10**6), what=st.sampled_from(
+    ["truncate", "flip", "sheet"]))
+def test_fuzz_metabolic_xlsx(cut, flip, what):
+    import zipfile
+
+    d = _case_dir()
+    good = FF.write_breath_xlsx(d / "good.xlsx")
+    raw = bytearray(good.read_bytes())
+    f = d / "breath.xlsx"
+    if what == "truncate":
+        f.write_bytes(bytes(raw[: cut % len(raw)]))
+    elif what == "flip":
+        k = flip % len(raw)
+        raw[k] ^= 0xFF
+        f.write_bytes(bytes(raw))
+    else:  # valid zip, broken sheet XML
+        with zipfile.ZipFile(good) as zin, zipfile.ZipFile(f, "w") as zout:
+            for item in zin.infolist():
+                data = zin.read(item.filename)
+                if item.filename.endswith("sheet1.xml"):
+                    data = _apply(data, [("garbage", cut, flip)], 0)
+                zout.writestr(item, data)
+    run_case("metabolic-xlsx", ["metabolic", f, "--mass", "70", "--method", "mean", "--json",
+                                "--out", d / "out"], _metabolic_ok)
+
+
+@_settings(110)
+@given(muts=MUTATIONS, target=st.sampled_from(["grf", "grf", "moments"]))
+def test_fuzz_biomech_tables(muts, target):
+    d = _case_dir()
+    grf, mom = d / "grf.mot", d / "moments.sto"
+    grf.write_bytes(GOOD["grf.mot"])
+    mom.write_bytes(GOOD["moments.sto"])
+    (grf if target == "grf" else mom).write_bytes(
+        _apply(GOOD[f"{'grf.mot' if target == 'grf' else 'moments.sto'}"], muts, header_line=6))
+    argv = ["biomech", "--grf", grf, "--right", "R_v", "--left", "L_v", "--json", "--out", d / "out"]
+    if target == "moments":
+        argv += ["--moments", mom]
+    run_case("biomech-mot", argv, _biomech_ok)
+
+
+@_settings(40)
+@given(muts=MUTATIONS)
+def test_fuzz_external_loads(muts):
+    d = _case_dir()
+    (d / "grf.mot").write_bytes(GOOD["grf.mot"])
+    xml = d / "loads.xml"
+    xml.write_bytes(_apply(GOOD["loads.xml"], muts, header_line=0))
+    run_case("external-loads", ["biomech", "--grf", d / "grf.mot", "--external-loads", xml,
+                                "--json", "--out", d / "out"], _biomech_ok)
+
+
+@_settings(45)
+@given(case=st.sampled_from(["attr_text", "attr_float", "attr_big", "n_written", "n_text",
+                             "drop", "link", "loop", "nan", "short", "format", "flip"]),
+       k=st.integers(0, 10**6))
+def test_fuzz_hdf5_log(case, k):
+    import h5py
+
+    d = _case_dir()
+    log = FF.write_grf_log(d / "log.h5")
+    if case == "flip":
+        raw = bytearray(log.read_bytes())
+        for i in range(8):
+            raw[(k + 977 * i) % len(raw)] ^= 0xA5
+        log.write_bytes(bytes(raw))
+    else:
+        with h5py.File(log, "a") as f:
+            if case == "attr_text":
+                f.attrs["simulated"] = "yes"
+            elif case == "attr_float":
+                f.attrs["n_written"] = 3.5
+            elif case == "attr_big":
+                f.attrs["n_written"] = 10**15
+            elif case == "n_written":
+                f.attrs["n_written"] = k % 5000
+            elif case == "n_text":
+                f.attrs["n_written"] = "x"
+            elif case == "drop":
+                del f[["t_s", "grf_vertical_n_r", "grf_vertical_n_l"][k % 3]]
+            elif case == "link":
+                f["extra"] = h5py.ExternalLink("/nonexistent.h5", "/x")
+            elif case == "loop":
+                f["loop"] = h5py.SoftLink("/loop")
+            elif case == "nan":
+                ds = f["grf_vertical_n_r"]
+                ds[k % len(ds)] = np.nan
+            elif case == "short":
+                f["grf_vertical_n_l"].resize((k % 4000,))
+            elif case == "format":
+                f.attrs["format"] = "something-else"
+    run_case("hdf5-log", ["biomech", "--grf", log, "--json", "--out", d / "out"], _biomech_ok)
+
+
+@_settings(20)
+@given(k=st.integers(0, 10**6), what=st.sampled_from(["truncate", "flip"]))
+def test_fuzz_c3d(k, what):
+    d = _case_dir()
+    good = FF.write_grf_c3d(d / "good.c3d")
+    raw = bytearray(good.read_bytes())
+    if what == "truncate":
+        raw = raw[: k % len(raw)]
+    else:
+        for i in range(4):
+            raw[(k + 4099 * i) % len(raw)] ^= 0xFF
+    f = d / "g.c3d"
+    f.write_bytes(bytes(raw))
+    run_case("c3d", ["biomech", "--grf", f, "--right", "1", "--left", "2", "--json",
+                     "--out", d / "out"], _biomech_ok)
+
+
+@_settings(50)
+@given(muts=MUTATIONS, kind=st.sampled_from(["toml", "json"]))
+def test_fuzz_config(muts, kind):
+    d = _case_dir()
+    good = GOOD["config.toml"]
+    if kind == "json":
+        import tomllib
+
+        good = json.dumps(tomllib.loads(good.decode())).encode()
+    cfg = d / f"c.{kind}"
+    cfg.write_bytes(_apply(good, muts, header_line=0))
+    # `emulate` refuses its flags and config before it listens; 0.1 s keeps exit 0 cheap
+    run_case("config", ["emulate", "--config", cfg, "--port", "0", "--duration", "0.1",
+                        "--rt-priority", "0", "--json", "--out", d / "out"], _exit_ok)
+
+
+@_settings(30)
+@given(which=SPECIAL, reader=st.sampled_from(["breath", "grf", "moments", "exo", "loads",
+                                               "config", "c3d", "log"]))
+def test_fuzz_special_files(which, reader):
+    d = _case_dir()
+    (d / "grf.mot").write_bytes(GOOD["grf.mot"])
+    (d / "m.sto").write_bytes(GOOD["moments.sto"])
+    name = {"breath": "b.csv", "grf": "x.mot", "moments": "x.sto", "exo": "exo.csv",
+            "loads": "l.xml", "config": "c.toml", "c3d": "x.c3d", "log": "x.h5"}[reader]
+    p = _special(d / name, which)
+    base = ["biomech", "--grf", d / "grf.mot", "--right", "R_v", "--left", "L_v"]
+    argv = {
+        "breath": ["metabolic", p, "--mass", "70"],
+        "grf": ["biomech", "--grf", p, "--right", "R_v", "--left", "L_v"],
+        "moments": [*base, "--moments", p],
+        "exo": [*base, "--moments", d / "m.sto", "--exo-force", p],
+        "loads": ["biomech", "--grf", d / "grf.mot", "--external-loads", p],
+        "config": ["emulate", "--config", p, "--port", "0", "--duration", "0.1"],
+        "c3d": ["biomech", "--grf", p, "--right", "1", "--left", "2"],
+        "log": ["biomech", "--grf", p],
+    }[reader]
+    run_case("special", [*argv, "--json", "--out", d / "out"], _exit_ok)
+
+
+@_settings(40)
+@given(flag=st.sampled_from(["--cutoff", "--belt-speed", "--mass"]),
+       value=st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                       st.sampled_from([0.0, -1.0, 1e-9, 1e9, 70000.0, 0.07, 2.5, 70.0, 12.0])))
+def test_fuzz_biomech_flags(flag, value):
+    d = _case_dir()
+    (d / "grf.mot").write_bytes(GOOD["grf.mot"])
+    run_case("flags", ["biomech", "--grf", d / "grf.mot", "--right", "R_v", "--left", "L_v", flag,
+                       repr(value), "--json", "--out", d / "out"], _biomech_ok)
+
+
+def test_fuzz_totals():
+    """Runs last in this file: the corpus reached its size in its time budget."""
+    if STATS["cases"] == 0:
+        pytest.skip("run together with the fuzz tests")
+    summary = {k: (round(v, 1) if isinstance(v, float) else v) for k, v in sorted(STATS.items())}
+    print("\nfuzz corpus:", json.dumps(summary))
+    (Path(tempfile.gettempdir()) / "hipexo-fuzz-stats.json").write_text(json.dumps(summary))
+    if SCALE >= 1:
+        assert STATS["cases"] >= 500
