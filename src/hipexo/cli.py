@@ -80,6 +80,8 @@ def _catch_interrupt(function):
 def _register() -> None:
     import importlib
 
+    if app.registered_commands:  # once per process: main() may run many times (tests, fuzzing)
+        return
     for name, module, function in COMMANDS:
         mod = importlib.import_module(f"hipexo.commands.{module}")
         app.command(name)(_catch_interrupt(getattr(mod, function)))
