@@ -4,7 +4,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from hipexo.runtime import shared as M
@@ -36,24 +35,17 @@ def test_segments_of_dead_processes_are_removed_at_the_next_start():
 
 
 def test_sigkilled_run_leaves_nothing_after_the_next_run(tmp_path):
-    folder = Path(M._shared_file_dir())
-    leaked = []
-    for attempt in range(5):  # the control process unlinks the file once mapped: kill before
-        proc = subprocess.Popen([sys.executable, "-m", "hipexo", "run", "--duration", "30",
-                                 "--no-live", "--json", "--out", str(tmp_path / f"a{attempt}")],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        deadline, mine = time.monotonic() + 60, []
-        while time.monotonic() < deadline and not mine and proc.poll() is None:
-            mine = list(folder.glob(f"hipexo-run-{proc.pid}-*.shm"))
-            time.sleep(0.002)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-        time.sleep(0.5)
-        leaked = [f for f in mine if f.exists()]
-        if leaked:
-            break
-    assert leaked, "could not kill a run before its control process unlinked the file"
-    code = subprocess.run([sys.executable, "-m", "hipexo", "run", "--duration", "0.3", "--no-live",
-                           "--json", "--out", str(tmp_path / "b")], capture_output=True, timeout=120)
-    assert code.returncode == 0, code.stderr
-    assert not any(f.exists() for f in leaked)
+    """A process that made its segment the way `hipexo run` does and was then SIGKILLed (as a
+    run killed in its first second, before the control process unlinked it) leaves the file;
+    the next `hipexo run` removes it."""
+    code = ("import os, signal; from hipexo.runtime.shared import create_shared_file; "
+            "p, _ = create_shared_file(1_500_000); print(p, flush=True); "
+            "os.kill(os.getpid(), signal.SIGKILL)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    leaked = Path(proc.stdout.strip())
+    assert leaked.exists()
+    run = subprocess.run([sys.executable, "-m", "hipexo", "run", "--duration", "0.3", "--no-live",
+                          "--json", "--out", str(tmp_path / "b")], capture_output=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert not leaked.exists()
