@@ -114,10 +114,13 @@ def test_a_study_folder_trial_gives_the_studys_numbers(ran):
     import contextlib
     import io
 
+    from hipexo.study import layout as L
+
     folder = cwd / "study" / "P01" / "T42-M12"
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = main(["biomech", "--grf", str(folder / "grf.mot"), "--moments", str(folder / "moments.sto"),
+        # the study's recordings as it wrote them (compact HDF5 by default, docs/study.md)
+        code = main(["biomech", "--grf", str(folder / L.GRF_BINARY), "--moments", str(folder / L.MOMENTS_BINARY),
                      "--exo-force", str(folder / "exo.h5"), "--out", str(cwd / "b"), "--json"])
     assert code == 0
     res = json.loads(buf.getvalue())

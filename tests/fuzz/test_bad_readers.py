@@ -170,4 +170,7 @@ def test_hdf5_log_damage(tmp_path, case):
         assert "log.h5" in err
     else:  # a dangling link or loop beside the signals does not spoil them
         assert case in ("external link", "link loop")
-        assert json.loads(out)["mass_kg"] == pytest.approx(70.0, rel=1e-3)
+        # a hipexo log holds the exo force: body mass = GRF mass (70 kg) minus the exo's
+        from hipexo.config.defaults import EXO_MASS_KG
+
+        assert json.loads(out)["mass_kg"] == pytest.approx(70.0 - EXO_MASS_KG, rel=1e-3)

@@ -124,7 +124,7 @@ def biomech(
              "prefix, e.g. 'ground_force_r_v' for columns ground_force_r_vx/vy/vz; C3D: platform number."),
     left: str | None = typer.Option(None, "--left", help="Left-leg prefix or C3D platform number (with --right)."),
     moments: Path | None = typer.Option(
-        None, "--moments", help="Inverse-dynamics .sto with hip_flexion_r_moment, hip_flexion_l_moment (N m)."),
+        None, "--moments", help="Inverse-dynamics .sto with hip_flexion_r_moment, hip_flexion_l_moment (N m), or a study's moments.h5."),
     exo_force: Path | None = typer.Option(
         None, "--exo-force", help="Load-cell force: hipexo log, .mot/.sto or CSV with measured_force_n_r/_l."),
     no_exo: bool = typer.Option(
@@ -170,8 +170,12 @@ def biomech(
     trial = load_grf(grf, external_loads=external_loads, right=right, left=left,
                      up_axis=up_axis, forward_axis=forward_axis)
     notes = list(trial.notes)
-    moment_series = (_leg_table(moments, {"r": "hip_flexion_r_moment", "l": "hip_flexion_l_moment"})
-                     if moments else None)
+    if moments is not None:
+        from hipexo.study.recordings import read_moments
+
+        moment_series = read_moments(moments)
+    else:
+        moment_series = None
     exo_series, exo_source = None, None
     if exo_force is not None:
         exo_series, exo_source = load_leg_signal(exo_force, EXO_FORCE_SIGNAL), str(exo_force)

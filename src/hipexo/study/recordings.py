@@ -123,14 +123,19 @@ def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
     return rec
 
 
-def _moments(path: Path) -> tuple[np.ndarray, Legs]:
+def read_moments(path: Path) -> tuple[np.ndarray, Legs]:
+    """Hip flexion moments (N m, flexion positive) per leg from a moments.h5 (hipexo log) or an
+    inverse-dynamics .sto with hip_flexion_r_moment / hip_flexion_l_moment."""
     from hipexo.io.grf import load_leg_signal
     from hipexo.io.opensim_files import read_table
 
     if path.suffix.lower() in (".h5", ".hdf5"):
         return load_leg_signal(path, MOMENT_SIGNAL)
+    from hipexo.io.grf import check_time
+
     table = read_table(path)
-    return table.time_s, {leg: table.column(L.MOMENT_COLUMNS[leg]) for leg in LEGS}
+    t = check_time(table.time_s, path)
+    return t, {leg: table.column(L.MOMENT_COLUMNS[leg]) for leg in LEGS}
 
 
 def read_recordings(data: L.StudyData, participant: str, condition: str,
@@ -142,7 +147,7 @@ def read_recordings(data: L.StudyData, participant: str, condition: str,
     grf_path = data.recording(participant, condition, (L.GRF_BINARY, L.GRF_FILE))
     mom_path = data.recording(participant, condition, (L.MOMENTS_BINARY, L.MOMENTS_FILE))
     grf = load_grf(grf_path, **data.grf_legs())
-    rec = TrialRecordings(t_s=grf.t_s, grf_n=grf.force_n, moments=_moments(mom_path))
+    rec = TrialRecordings(t_s=grf.t_s, grf_n=grf.force_n, moments=read_moments(mom_path))
     exo_path = data.exo_file(participant, condition)
     if exo_path is None and kind != "no_exo":
         raise InputError(f"{folder}: no exoskeleton force file (exo.h5, exo_force.csv or .sto)")

@@ -40,7 +40,9 @@ CONDITION_COLUMNS = (
 #: Titles of the paired-test tables, per tested variable.
 TESTED = {"net_metabolic_w_per_kg": "net metabolic power (W/kg)",
           "hip_bio_moment_mean_nm_per_kg": "mean positive biological hip moment (Nm/kg)",
-          "preload_w_per_kg": "preload work rate (W/kg)", "push_off_w_per_kg": "push-off work rate (W/kg)"}
+          "preload_w_per_kg": "preload work rate (W/kg)", "push_off_w_per_kg": "push-off work rate (W/kg)",
+          "preload_burst_mean_w_per_kg": "preload burst-mean power (W/kg)",
+          "push_off_burst_mean_w_per_kg": "push-off burst-mean power (W/kg)"}
 #: Said beside a simulated study's hip-moment column (its spread is the walker's construction).
 HIP_SE_NOTE = ("Simulated walker: every virtual participant walks with the same normative "
                "total hip moment per kg (hipexo.twin.gait_kinetics), so the biological hip "
