@@ -147,7 +147,11 @@ def _biomech_ok(res):
     P.check_body_mass(res["mass_kg"], "fuzz")
     for leg, rates in res["work_rate_w_per_kg"].items():
         for burst, rate in rates.items():
-            assert rate is not None and np.isfinite(rate), (leg, burst, rate)
+            if rate is None:  # a burst that cannot be separated: missing, and said so
+                assert burst in ("rebound", "preload"), (leg, burst)
+                assert any("not separable" in n for n in res["notes"]), res.get("notes")
+                continue
+            assert np.isfinite(rate), (leg, burst, rate)
             # work per stride bound / the shortest plausible stride (0.6 s)
             assert abs(rate) <= P.D.PLAUSIBLE_WORK_PER_STRIDE_J_PER_KG / 0.6, (leg, burst, rate)
     if res.get("hip_bio_moment_mean_nm_per_kg") is not None:

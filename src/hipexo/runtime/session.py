@@ -144,10 +144,13 @@ class ControlSession:
         self.spec, self.block = spec, block
         self.supervisor_pid = supervisor_pid
         self.controller = Controller(spec.controller)
+        self.row = np.zeros(len(LOG_SIGNALS))
+        # Compile before connecting: a device (the bridge's emulator, hardware) counts from
+        # the HELLO, and a first compile with a fresh cache takes seconds.
+        self._warm_up()
         self.device = open_device(spec)
         c = block.control
         c[C_SIMULATED] = float(spec.device == "sim" or getattr(self.device, "simulated", False))
-        self.row = np.zeros(len(LOG_SIGNALS))
         self._n_duration = (
             None if spec.duration_s is None else int(round(spec.duration_s / spec.period_s))
         )
@@ -161,7 +164,6 @@ class ControlSession:
         self._pending_profile = None  # (mailbox index, number, ProfileParams) until applied
         self._prev_stride_pct_r = np.nan
         self.loop: RealtimeLoop | None = None
-        self._warm_up()
 
     def _warm_up(self) -> None:
         """Compile/load the njit code before the first real tick: a throw-away controller
