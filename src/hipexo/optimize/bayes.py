@@ -91,7 +91,11 @@ class BayesOpt(Optimizer):
             kernel, alpha=(se / scale) ** 2 + 1e-8, normalize_y=True, n_restarts_optimizer=0,
             optimizer=_lbfgsb, random_state=self.seed * 1000 + len(y),
         )
-        with warnings.catch_warnings():
+        from threadpoolctl import threadpool_limits
+
+        # one BLAS thread: these matrices are tiny, and threads oversubscribe a busy machine
+        # (a 15-point fit ran 4x slower with the default threads on the 2-core VM)
+        with warnings.catch_warnings(), threadpool_limits(1):
             warnings.simplefilter("ignore")  # hyperparameters at a bound: still the best fit
             gp.fit(X, y)
         self._gp = gp
@@ -105,7 +109,10 @@ class BayesOpt(Optimizer):
         """Posterior mean and SD (%, of the latent cost without measurement noise) at `t`."""
         gp = self._gp or self._fit()
         Xi = self._inputs(np.atleast_2d(X), self._now() if t is None else t)
-        mu, sd = gp.predict(Xi, return_std=True)
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(1):
+            mu, sd = gp.predict(Xi, return_std=True)
         noise = self._noise_var()
         return mu, np.sqrt(np.clip(sd**2 - noise, 1e-12, None))
 
