@@ -32,6 +32,21 @@ def test_optimizer_finds_the_minimum_of_a_noisy_quadratic(name, n, tol):
     assert np.linalg.norm(best - X_STAR) < tol, best
 
 
+def test_cma_mean_incumbent_also_finds_it():
+    best = drive("cma", 60, noise_sd=0.5, incumbent="mean")
+    assert np.linalg.norm(best - X_STAR) < 0.12, best
+
+
+def test_cma_best_incumbent_is_the_lowest_told_estimate():
+    opt = make_optimizer("cma", SPACE, 4)
+    xs = [opt.ask() for _ in range(3)]
+    for x, y in zip(xs, [2.0, -1.5, 0.5], strict=True):
+        opt.tell(x, y, 0.1)
+    # the second candidate's estimate is the lowest; the mean (the cube's anchor) is elsewhere
+    assert np.allclose(opt.recommend(), xs[1])
+    assert not np.allclose(make_optimizer("cma", SPACE, 4, incumbent="mean").recommend(), xs[1])
+
+
 def test_bo_without_drift_also_finds_it():
     best = drive("bo", 18, noise_sd=0.5, drift=False)
     assert np.linalg.norm(best - X_STAR) < 0.10

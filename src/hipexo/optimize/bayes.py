@@ -47,8 +47,11 @@ class BayesOpt(Optimizer):
     learns_from_remeasure = True
 
     def __init__(self, space: Space, seed: int = 0, n_initial: int = D.OPTIMIZE_BO_INITIAL,
-                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024) -> None:
+                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
+                 recommend_from: str = "evaluated", length_scale_min: float = 0.05) -> None:
         super().__init__(space, seed)
+        self.recommend_from = recommend_from
+        self.length_scale_min = float(length_scale_min)
         self.n_initial = int(n_initial)
         self.drift = bool(drift)
         self.local_sd = float(local_sd)
@@ -79,8 +82,8 @@ class BayesOpt(Optimizer):
         scale = float(np.std(y)) if len(y) > 1 and np.std(y) > 0 else 1.0
         se = np.array(self.se)
         se = np.where(np.isfinite(se), se, scale)
-        ls = np.full(X.shape[1], 0.3)
-        ls_bounds = (0.05, 10.0)
+        ls = np.full(X.shape[1], max(0.3, self.length_scale_min))
+        ls_bounds = (self.length_scale_min, 10.0)
         if self.drift:  # adaptation is slow: the time axis varies over the whole session
             ls[-1] = 1.0
         kernel = ConstantKernel(1.0, (1e-2, 1e2)) * Matern(ls, ls_bounds, nu=2.5) \
@@ -155,5 +158,8 @@ class BayesOpt(Optimizer):
         if len(self.y) < 2:
             return super().recommend()
         X = np.array(self.X)
+        if self.recommend_from == "posterior":
+            rng = np.random.default_rng([self.seed, 13, len(self.y)])
+            X = np.vstack([X, self._candidates(rng)])
         mu, _ = self.predict(X)
         return X[int(np.argmin(mu))]

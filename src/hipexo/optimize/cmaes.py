@@ -6,7 +6,13 @@ generation), initial step a quarter of each parameter's range (`OPTIMIZE_CMA_SIG
 unit cube), the mean started at the space's anchor (the cube centre when feasible). The box is
 pycma's own bound handling; a sample that breaks the ordering constraint is replaced by a
 fresh sample of the same distribution (resampling keeps the distribution's update unbiased),
-and after 50 failures repaired onto the feasible set. The incumbent is the distribution mean.
+and after 50 failures repaired onto the feasible set.
+
+The incumbent (`incumbent="best"`, default) is the evaluated candidate with the lowest
+estimate; Zhang's choice, the distribution mean (`"mean"`), stays near the start until a
+generation is complete: a 30-minute session holds one and a half generations of eight
+2-minute bouts, and on the virtual cohort the mean reached a median 0.53 of the achievable
+reduction against 0.65 for the best evaluated candidate (`python scripts/optimize_variants.py`).
 
 pycma draws from numpy's global generator: each instance keeps its own state and swaps it in
 only around its own calls, so several instances (and anything else) never disturb each other.
@@ -28,10 +34,13 @@ class CmaEs(Optimizer):
     name = "cma"
 
     def __init__(self, space: Space, seed: int = 0, sigma0: float = D.OPTIMIZE_CMA_SIGMA0,
-                 popsize: int | None = None) -> None:
+                 popsize: int | None = None, incumbent: str = "best") -> None:
         import cma
 
         super().__init__(space, seed)
+        if incumbent not in ("best", "mean"):
+            raise ValueError(f"CMA-ES incumbent must be 'best' or 'mean', not {incumbent!r}")
+        self.incumbent = incumbent
         self._rng_state = np.random.RandomState(self.seed + 1).get_state()
         opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,
                 "verb_log": 0, "verb_disp": 0, "CMA_diagonal": False}
@@ -87,5 +96,7 @@ class CmaEs(Optimizer):
             self._batch, self._given, self._values = [], 0, []
 
     def recommend(self) -> np.ndarray:
+        if self.incumbent == "best":  # the lowest latest estimate among the evaluated points
+            return super().recommend()
         mean = np.asarray(self.es.result.xfavorite, dtype=float)
         return self.space.repair(self._x(mean))
