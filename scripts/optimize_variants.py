@@ -20,6 +20,7 @@ import numpy as np
 
 VARIANTS = {
     "bo": ("bo", {}, {}),
+    "bo lowest latest estimate": ("bo", {"recommend_from": "observed"}, {}),
     "bo posterior minimum": ("bo", {"recommend_from": "posterior"}, {}),
     "bo posterior minimum, 90-s bouts": ("bo", {"recommend_from": "posterior"}, {"bout": 90.0}),
     "bo length scale >= 0.2": ("bo", {"length_scale_min": 0.2}, {}),
@@ -29,6 +30,8 @@ VARIANTS = {
     "bo no time input": ("bo", {"drift": False}, {}),
     "cma mean": ("cma", {"incumbent": "mean"}, {}),
     "cma best": ("cma", {"incumbent": "best"}, {}),
+    "cma best, re-measure every 8": ("cma", {"incumbent": "best"}, {"every": 8}),
+    "cma best, no re-measurement": ("cma", {"incumbent": "best"}, {"every": 10_000}),
     "cma best, step 0.35": ("cma", {"incumbent": "best", "sigma0": 0.35}, {}),
     "cma best, population 6": ("cma", {"incumbent": "best", "popsize": 6}, {}),
     "cma mean, population 4, step 0.3": ("cma", {"incumbent": "mean", "popsize": 4, "sigma0": 0.3}, {}),

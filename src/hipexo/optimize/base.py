@@ -32,6 +32,7 @@ class Optimizer(ABC):
         self.y: list[float] = []
         self.se: list[float] = []
         self.t: list[float] = []
+        self._noted: list[tuple[np.ndarray, float]] = []  # re-measurements not told (see note)
 
     @abstractmethod
     def ask(self) -> np.ndarray:
@@ -47,6 +48,11 @@ class Optimizer(ABC):
     def _told(self, x: np.ndarray, y: float, se: float, t: float) -> None:  # noqa: B027
         """Hook for optimisers with internal state to update."""
 
+    def note(self, x, y: float) -> None:
+        """A re-measurement of `x` that is not told (its search state ignores it) but that
+        replaces the point's estimate for `recommend`: the wearer's latest cost of it."""
+        self._noted.append((np.asarray(x, dtype=float).copy(), float(y)))
+
     def recommend(self) -> np.ndarray:
         """Default incumbent: the candidate with the lowest estimate (its latest one)."""
         if not self.y:
@@ -54,6 +60,9 @@ class Optimizer(ABC):
         latest: dict[bytes, tuple[float, np.ndarray]] = {}
         for x, y in zip(self.X, self.y, strict=True):
             latest[x.tobytes()] = (y, x)
+        for x, y in self._noted:  # in the loop's order: each follows the candidates before it
+            if x.tobytes() in latest:
+                latest[x.tobytes()] = (y, x)
         return min(latest.values(), key=lambda v: v[0])[1]
 
     @property

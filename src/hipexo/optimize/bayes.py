@@ -50,6 +50,10 @@ class BayesOpt(Optimizer):
                  drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
                  recommend_from: str = "evaluated", length_scale_min: float = 0.05) -> None:
         super().__init__(space, seed)
+        if recommend_from not in ("evaluated", "posterior", "observed"):
+            raise ValueError(f"BO recommend_from must be evaluated, posterior or observed, not {recommend_from!r}")
+        # evaluated: the evaluated point of lowest posterior mean now; posterior: the lowest
+        # posterior mean over the feasible set; observed: the lowest latest estimate
         self.recommend_from = recommend_from
         self.length_scale_min = float(length_scale_min)
         self.n_initial = int(n_initial)
@@ -155,7 +159,7 @@ class BayesOpt(Optimizer):
         return pts[self.space.feasible_many(pts)]
 
     def recommend(self) -> np.ndarray:
-        if len(self.y) < 2:
+        if len(self.y) < 2 or self.recommend_from == "observed":
             return super().recommend()
         X = np.array(self.X)
         if self.recommend_from == "posterior":

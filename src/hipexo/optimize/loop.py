@@ -96,6 +96,8 @@ def replay(opt, rows: list[dict], budget_s: float) -> None:
             )
         if r["kind"] == "candidate" or opt.learns_from_remeasure:
             opt.tell(x, r["estimated_change_pct"], r["se_pct"], r["t_frac"])
+        else:
+            opt.note(x, r["estimated_change_pct"])
 
 
 def run_session(
@@ -166,6 +168,8 @@ def run_session(
                 base = row
             elif kind == "candidate" or opt.learns_from_remeasure:
                 opt.tell(x, chg, se, t_frac)
+            else:
+                opt.note(x, chg)
             since = 0 if kind in ("incumbent", "final") else since + (kind == "candidate")
             rows.append(row)
             xi, ci, si = _incumbent(opt, rows)
