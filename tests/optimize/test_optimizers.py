@@ -47,6 +47,16 @@ def test_cma_best_incumbent_is_the_lowest_told_estimate():
     assert not np.allclose(make_optimizer("cma", SPACE, 4, incumbent="mean").recommend(), xs[1])
 
 
+def test_a_noted_remeasurement_replaces_the_incumbents_estimate():
+    opt = make_optimizer("cma", SPACE, 4)
+    xs = [opt.ask() for _ in range(3)]
+    for x, y in zip(xs, [2.0, -1.5, 0.5], strict=True):
+        opt.tell(x, y, 0.1)
+    opt.note(xs[1], 1.0)  # re-measured later at 1.0: now worse than the third candidate's 0.5
+    assert np.allclose(opt.recommend(), xs[2])
+    assert opt.es.countiter == 0 and len(opt.y) == 3  # not told: the search state is untouched
+
+
 def test_bo_without_drift_also_finds_it():
     best = drive("bo", 18, noise_sd=0.5, drift=False)
     assert np.linalg.norm(best - X_STAR) < 0.10
