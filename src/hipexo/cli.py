@@ -54,6 +54,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("emulate", "emulate", "emulate"),
     ("optimize", "optimize", "optimize"),
     ("participants", "participants", "participants"),
+    ("view", "view", "view"),
 ]
 
 
