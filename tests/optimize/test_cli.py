@@ -58,3 +58,16 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, message):
 def test_resume_of_a_folder_without_a_session_is_one_line(tmp_path, capsys):
     code, _, err = run(capsys, "--resume", str(tmp_path))
     assert code == 2 and "no session.json" in err
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--console"], "needs a live session"),
+    (["--device", "sim", "--console-port", "8000"], "needs --console"),
+    (["--device", "sim", "--console", "--console-port", "70000"], "0-65535"),
+])
+def test_console_options_reject_bad_input_with_one_line(args, message, capsys, tmp_path):
+    from hipexo.cli import main
+
+    assert main(["optimize", "--budget-min", "1", *args, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]

@@ -66,3 +66,42 @@ def test_live_over_the_udp_bridge_against_hipexo_emulate(tmp_path, capsys):
     finally:
         emu.terminate()
         emu.wait(10)
+
+
+def test_console_status_answers_during_a_live_optimize_run(tmp_path):
+    """`--console`: the console of issue 12 serves /api/status while the session runs, and its
+    optimiser block is the session's own progress file (evaluations and walking time)."""
+    import re
+    import urllib.request
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hipexo", "optimize", "--device", "sim", "--budget-min", "1",
+         "--bout-s", "20", "--baseline-s", "20", "--participant", "P01", "--console",
+         "--console-port", "0", "--json", "--out", str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        line = proc.stderr.readline()
+        m = re.fullmatch(r"console: http://127\.0\.0\.1:(\d+)/\?token=([\w-]{20,})\n", line)
+        assert m, line
+        url = f"http://127.0.0.1:{m.group(1)}/api/status?token={m.group(2)}"
+        seen, deadline = None, time.monotonic() + 90.0
+        while time.monotonic() < deadline and proc.poll() is None:
+            with urllib.request.urlopen(url, timeout=10) as r:
+                status = json.loads(r.read())
+            assert status["mode"] == "live" and status["simulated"]
+            prog = status["optimizer"]
+            if prog is not None and prog["evaluations"] >= 1:
+                seen = prog
+                break
+            time.sleep(0.5)
+        assert seen is not None, "the console never showed the optimiser's progress"
+        # the first row is the 20-s Power-Off baseline: 1/3 walking minute, no change (0 %)
+        assert seen["walking_min"] == pytest.approx(20.0 / 60.0, abs=0.02)
+        assert seen["last"]["estimated_change_pct"] == 0.0
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    res = json.loads(out)
+    assert res["faults"] == [] and res["evaluations"] and len(res["evaluations"]) >= seen["evaluations"]

@@ -74,6 +74,8 @@ def optimize(
     gas_offset_s: float = typer.Option(0.0, "--gas-offset-s", help="Live: file time at the run's start, s."),
     gas_timeout_s: float = typer.Option(D.OPTIMIZE_GAS_TIMEOUT_S, "--gas-timeout-s", help="Live: safe stop when the file stops growing this long, s."),
     rest: float = typer.Option(None, "--rest-w-per-kg", help="Live, file: standing rest, W/kg [1.4]."),
+    console_on: bool = typer.Option(False, "--console", help="Live: serve the console page with the optimiser's progress (prints its address)."),
+    console_port: int = typer.Option(None, "--console-port", help="Live: console port [8770; 0 = any free]."),
     cohort: int = typer.Option(None, "--cohort", help="Benchmark: number of virtual participants."),
     seeds: int = typer.Option(1, "--seeds", help="Benchmark: seeds per participant."),
     workers: int = typer.Option(D.STUDY_WORKERS, "--workers", help="Benchmark: local processes."),
@@ -105,13 +107,21 @@ def optimize(
         "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
         "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
+        "console": console_on, "console_port": console_port,
     }
+    if (console_on or console_port is not None) and device is None and resume is None:
+        raise InputError("--console needs a live session (--device sim|udp://HOST:PORT)")
+    if console_port is not None and not console_on:
+        raise InputError("--console-port needs --console")
+    if console_port is not None and not 0 <= console_port <= 65535:
+        raise InputError(f"--console-port must be 0-65535, got {console_port}")
     from hipexo.optimize import store
 
     rows = []
     if resume is not None:
         stored = store.read_session(resume)
-        settings = {**stored, "budget_s": max(stored["budget_s"], budget_min * 60.0)}
+        settings = {**stored, "budget_s": max(stored["budget_s"], budget_min * 60.0),
+                    "console": console_on, "console_port": console_port}
         rows = store.read_rows(resume)
     if settings["device"] is not None:
         from hipexo.optimize.live import run_live

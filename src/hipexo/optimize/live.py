@@ -261,17 +261,32 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
             block.request(M.RAMP)  # clean end: the controller's ramp-down, then the motor stops
 
     threads = []
+    console = None
+    if s.get("console"):  # the console process of hipexo run, with the optimiser's progress
+        from hipexo.config.defaults import CONSOLE_PORT
+        from hipexo.console.launch import ConsoleLauncher
+
+        port = s.get("console_port")
+        console = ConsoleLauncher(port=CONSOLE_PORT if port is None else int(port),
+                                  progress_file=folder / "optimize_progress.json",
+                                  actions_file=folder / "console_actions.jsonl", lsl=False)
 
     def on_start(block):
+        if console is not None:
+            console.on_start(block)
         source = LiveSource(block, breaths, stop)
         result["source"] = source
         th = threading.Thread(target=worker, args=(block, source), daemon=True)
         threads.append(th)
         th.start()
 
-    run = supervise(spec, folder / "run.h5", on_start=on_start,
-                    config={"device": device, "controller": cc.model_dump(), "optimize": json.loads(json.dumps(s, default=str))})
-    stop.set()
+    try:
+        run = supervise(spec, folder / "run.h5", on_start=on_start,
+                        config={"device": device, "controller": cc.model_dump(), "optimize": json.loads(json.dumps(s, default=str))})
+    finally:
+        stop.set()
+        if console is not None:
+            console.close()
     for th in threads:
         th.join(10.0)
     if "error" in result:
