@@ -66,8 +66,6 @@ def test_resume_of_a_folder_without_a_session_is_one_line(tmp_path, capsys):
     (["--device", "sim", "--console", "--console-port", "70000"], "0-65535"),
 ])
 def test_console_options_reject_bad_input_with_one_line(args, message, capsys, tmp_path):
-    from hipexo.cli import main
-
     assert main(["optimize", "--budget-min", "1", *args, "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
