@@ -47,8 +47,15 @@ class BayesOpt(Optimizer):
     learns_from_remeasure = True
 
     def __init__(self, space: Space, seed: int = 0, n_initial: int = D.OPTIMIZE_BO_INITIAL,
-                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024) -> None:
+                 drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
+                 recommend_from: str = "evaluated", length_scale_min: float = 0.05) -> None:
         super().__init__(space, seed)
+        if recommend_from not in ("evaluated", "posterior", "observed"):
+            raise ValueError(f"BO recommend_from must be evaluated, posterior or observed, not {recommend_from!r}")
+        # evaluated: the evaluated point of lowest posterior mean now; posterior: the lowest
+        # posterior mean over the feasible set; observed: the lowest latest estimate
+        self.recommend_from = recommend_from
+        self.length_scale_min = float(length_scale_min)
         self.n_initial = int(n_initial)
         self.drift = bool(drift)
         self.local_sd = float(local_sd)
@@ -79,8 +86,8 @@ class BayesOpt(Optimizer):
         scale = float(np.std(y)) if len(y) > 1 and np.std(y) > 0 else 1.0
         se = np.array(self.se)
         se = np.where(np.isfinite(se), se, scale)
-        ls = np.full(X.shape[1], 0.3)
-        ls_bounds = (0.05, 10.0)
+        ls = np.full(X.shape[1], max(0.3, self.length_scale_min))
+        ls_bounds = (self.length_scale_min, 10.0)
         if self.drift:  # adaptation is slow: the time axis varies over the whole session
             ls[-1] = 1.0
         kernel = ConstantKernel(1.0, (1e-2, 1e2)) * Matern(ls, ls_bounds, nu=2.5) \
@@ -91,7 +98,11 @@ class BayesOpt(Optimizer):
             kernel, alpha=(se / scale) ** 2 + 1e-8, normalize_y=True, n_restarts_optimizer=0,
             optimizer=_lbfgsb, random_state=self.seed * 1000 + len(y),
         )
-        with warnings.catch_warnings():
+        from threadpoolctl import threadpool_limits
+
+        # one BLAS thread: these matrices are tiny, and threads oversubscribe a busy machine
+        # (a 15-point fit ran 4x slower with the default threads on the 2-core VM)
+        with warnings.catch_warnings(), threadpool_limits(1):
             warnings.simplefilter("ignore")  # hyperparameters at a bound: still the best fit
             gp.fit(X, y)
         self._gp = gp
@@ -105,7 +116,10 @@ class BayesOpt(Optimizer):
         """Posterior mean and SD (%, of the latent cost without measurement noise) at `t`."""
         gp = self._gp or self._fit()
         Xi = self._inputs(np.atleast_2d(X), self._now() if t is None else t)
-        mu, sd = gp.predict(Xi, return_std=True)
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(1):
+            mu, sd = gp.predict(Xi, return_std=True)
         noise = self._noise_var()
         return mu, np.sqrt(np.clip(sd**2 - noise, 1e-12, None))
 
@@ -145,8 +159,11 @@ class BayesOpt(Optimizer):
         return pts[self.space.feasible_many(pts)]
 
     def recommend(self) -> np.ndarray:
-        if len(self.y) < 2:
+        if len(self.y) < 2 or self.recommend_from == "observed":
             return super().recommend()
         X = np.array(self.X)
+        if self.recommend_from == "posterior":
+            rng = np.random.default_rng([self.seed, 13, len(self.y)])
+            X = np.vstack([X, self._candidates(rng)])
         mu, _ = self.predict(X)
         return X[int(np.argmin(mu))]
