@@ -26,7 +26,8 @@ STATS_KEYS = ("model", "biomech_models", "paired_tests", "conditions", "best_con
 def _trials_per_s(workers: int, tmp: Path) -> float:
     import pandas as pd
 
-    from hipexo.study.runner import StudyOptions, _run_tasks, _trial_tasks, prepare_virtual
+    from hipexo.study.execution import run_tasks
+    from hipexo.study.runner import StudyOptions, _trial_tasks, prepare_virtual, trial_task
 
     out = tmp / f"w{workers}"
     opts = StudyOptions(n_participants=2, workers=workers, progress=False)
@@ -34,7 +35,7 @@ def _trials_per_s(workers: int, tmp: Path) -> float:
     parts = pd.read_csv(root / "participants.csv", dtype={"participant": str}).set_index("participant")
     tasks = _trial_tasks(root, out, schedule, parts, info, cohort, opts.seed)
     t0 = time.perf_counter()
-    _run_tasks(tasks, opts, "bench")
+    run_tasks(trial_task, tasks, opts, "bench")
     return len(tasks) / (time.perf_counter() - t0)
 
 

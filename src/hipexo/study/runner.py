@@ -18,9 +18,7 @@ Recorded study (``data_dir``): steps 2 (analysis only) and 4 on the folder as it
 
 from __future__ import annotations
 
-import multiprocessing
 import os
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -37,6 +35,7 @@ from hipexo.config.defaults import (
 )
 from hipexo.errors import InputError
 from hipexo.study import layout as L
+from hipexo.study.execution import StudyInterrupted, run_tasks
 from hipexo.study.protocol import REST, conditions_table, study_schedule, write_schedule
 from hipexo.study.trial_analysis import analyse_recordings, biomech_trial, metabolic_trial
 
@@ -112,98 +111,6 @@ def trial_task(task: dict) -> dict:
     }
     L.write_json_atomic(Path(task["cache"]), out)
     return out
-
-
-def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
-    """Fail fast, with one line, when a tcp:// scheduler does not answer."""
-    import socket
-    from urllib.parse import urlparse
-
-    url = urlparse(address if "://" in address else f"tcp://{address}")
-    if url.scheme not in ("tcp", "tls"):
-        return  # inproc:// and others: let dask decide
-    try:
-        with socket.create_connection((url.hostname, url.port or 8786), timeout=timeout_s):
-            pass
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot reach the Dask scheduler at {address} ({exc})") from None
-
-
-def _ignore_sigint() -> None:
-    """Pool-worker initialiser: Ctrl-C in a terminal goes to the whole process group; the
-    parent alone handles it (a worker interrupted mid-trial would print its own traceback)."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class StudyInterrupted(KeyboardInterrupt):
-    """Ctrl-C while trials ran: `done` of `total` finished trials are saved in the cache."""
-
-    def __init__(self, done: int, total: int):
-        super().__init__(f"{done} of {total} trials finished")
-        self.done, self.total = done, total
-
-
-def _run_tasks(tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
-    """Run `tasks` (trial_task) on the pool or the Dask cluster with a progress bar.
-
-    Ctrl-C: queued trials are cancelled and running ones stopped at once (their workers are
-    terminated; a trial's cache file is written last, atomically, so a stopped trial is simply
-    redone by the next run), then `StudyInterrupted` says how many finished.
-    """
-    import signal
-    from contextlib import ExitStack
-
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    if not tasks:
-        return []
-    console = Console(stderr=True)
-    show = opts.progress and console.is_terminal
-    results: list[dict] = []
-    stop = None  # how to stop the running work at once on Ctrl-C
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        with ExitStack() as stack:
-            if opts.scheduler:
-                from hipexo.study import cluster
-
-                _check_reachable(opts.scheduler)
-                client = stack.enter_context(cluster.connect(opts.scheduler))
-                submitted = cluster.submit(client, trial_task, tasks)
-                stop = lambda: client.cancel(submitted)  # noqa: E731
-                items = cluster.completed(submitted)
-            elif opts.workers <= 1 or len(tasks) == 1:
-                items = (trial_task(t) for t in tasks)
-            else:
-                # fork: workers inherit the imported, JIT-compiled modules (Linux); spawn elsewhere.
-                # The pool forks its workers here, before the progress bar's thread starts.
-                method = "fork" if sys.platform.startswith("linux") else "spawn"
-                pool = multiprocessing.get_context(method).Pool(
-                    processes=min(opts.workers, len(tasks)), initializer=_ignore_sigint)
-                stack.callback(pool.join)
-                stack.callback(pool.close)
-                stop = pool.terminate
-                items = pool.imap_unordered(trial_task, tasks)
-            bar = stack.enter_context(Progress(
-                TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                TimeElapsedColumn(), console=console, disable=not show))
-            job = bar.add_task(label, total=len(tasks))
-            try:
-                for res in items:
-                    results.append(res)
-                    bar.advance(job)
-            except KeyboardInterrupt:
-                # a second or third Ctrl-C must not break the clean-up into a traceback
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
-                if stop is not None:
-                    stop()
-                raise StudyInterrupted(len(results), len(tasks)) from None
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    return results
 
 
 def _load_cached(path: Path, key: dict) -> dict | None:
@@ -297,7 +204,7 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     t0 = time.perf_counter()
     label = "trials (twin + biomechanics)" if cohort else "trials (biomechanics)"
     try:
-        finished = _run_tasks(todo, opts, label)
+        finished = run_tasks(trial_task, todo, opts, label)
     except StudyInterrupted as exc:
         # count what is on disk: a worker may have saved a trial the parent had not yet seen
         saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
