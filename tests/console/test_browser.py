@@ -45,6 +45,9 @@ def test_page_traces_profile_change_and_stop(browser, tmp_path):
         changed = np.mean(np.any(a != b, axis=2))
         assert changed > 0.01, f"only {changed:.4f} of the plot's pixels changed"
 
+        # assistance fades in over one stride once both legs assist: let a full-level stride
+        # pass, so that the stride before the change peaks at the old magnitude
+        time.sleep(1.5)
         page.fill('#profile [name="magnitude_nm_per_kg"]', "0.06")
         page.click("#apply")
         page.wait_for_function("document.querySelector('#profile_msg').textContent"

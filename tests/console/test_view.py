@@ -42,11 +42,13 @@ def test_replay_hands_out_every_tenth_row_of_the_log_in_time(log):
     assert sig["t_s"][n - 1] <= 2.0 < sig["t_s"][n]
     for name in CHANNELS:
         np.testing.assert_array_equal(batch["cols"][name], sig[name][:n:10])
+    t0 = time.monotonic()
     src.seek(paused=False)
     time.sleep(0.25)
     cursor2, batch2 = src.read(cursor)
+    wall = time.monotonic() - t0  # what the sleep really took (more on a busy machine)
     played = sig["t_s"][cursor2 - 1] - sig["t_s"][cursor - 1]
-    assert played == pytest.approx(4.0 * 0.25, abs=0.15)  # speed x wall time
+    assert 4.0 * 0.25 - 0.05 <= played <= 4.0 * wall + 0.05  # speed x wall time
     assert batch2["t"][0] >= sig["t_s"][cursor]
     st = src.status()
     assert st["mode"] == "replay" and st["simulated"] and st["stop_reason"] == "duration"
