@@ -4,6 +4,7 @@ taken by a control session ticked by hand (no loop, no process)."""
 import types
 
 import numpy as np
+import pytest
 
 from hipexo.control import safety
 from hipexo.runtime import shared as M
@@ -54,10 +55,16 @@ def test_profile_request_lands_at_the_next_right_heel_strike_through_the_fade():
     assert done_t == _col(after, "t_s")[changed]
     mag = _col(after, "profile_magnitude_nm_per_kg")
     np.testing.assert_allclose(mag[changed:], 0.06, rtol=1e-12)
-    # cross-fade: the desired torque moves by at most what one tick of the profiles allows,
-    # while switching without it would drop the torque by the difference of the two profiles
+    # cross-fade: at the switch and just after it the torque is still the old profile's at
+    # the logged phase (the fade starts from it), where a hard switch would give the new one's
+    from hipexo.control.profile import profile_torque
+
     tau = _col(after, "desired_torque_nm_r")
-    assert np.max(np.abs(np.diff(tau[changed - 5 : changed + 400]))) < 0.2
+    mass = session.spec.controller.body_mass_kg
+    for j in range(changed, changed + 3):
+        old = profile_torque(s[j], 90.0, 17.0, 44.6, 0.11 * mass)
+        new = profile_torque(s[j], 90.0, 17.0, 30.0, 0.06 * mass)
+        assert tau[j] == pytest.approx(old, rel=0.01, abs=0.01) and abs(old - new) > 0.1
 
 
 def test_an_invalid_profile_request_is_rejected_and_changes_nothing():
