@@ -77,9 +77,10 @@ def _interrupt_after(args: list[str], cache, n: int) -> tuple[str, dict]:
 
 def test_study_stops_at_once_keeps_trials_and_resumes(tmp_path):
     out = tmp_path / "study"
-    args = ["study", "--participants", "2", "--time-scale", "0.1", "--out", str(out)]
+    # 4 participants (48 trials): room for two interrupts however fast the trials run
+    args = ["study", "--participants", "4", "--time-scale", "0.1", "--out", str(out)]
     line, first = _interrupt_after(args, out / "cache", 2)
-    assert len(first) >= 2 and f"{len(first)} of 24 trials are finished" in line
+    assert len(first) >= 2 and f"{len(first)} of 48 trials are finished" in line
     assert f"to resume, run the same command with --out {out}" in line
     # the rerun takes the finished trials from the cache (they are not rewritten) and runs on
     line, again = _interrupt_after(args, out / "cache", len(first) + 2)

@@ -43,8 +43,9 @@ def test_killing_the_console_leaves_the_loop_running_and_the_log_complete(tmp_pa
     t_kill = (t_kill_ns - attrs["t0_monotonic_ns"]) * 1e-9
     after = t > t_kill
     assert t[-1] - t_kill > 1.0  # the loop went on after the kill, every tick logged:
-    # (a stall of the loaded machine may skip deadlines, never rows: rows == ticks above)
-    assert after.sum() >= 0.9 * (t[-1] - t_kill) * 1000
+    # (a stall of the loaded machine may skip deadlines, never rows: rows == ticks above;
+    # CI running the browser tests beside this one has stalled the loop for seconds)
+    assert after.sum() >= 1000
     assert np.all(sig["fault_r"][after] == 0) and np.all(sig["remote_stop"] == 0)
     assert result.dropped_rows == 0
 
