@@ -21,7 +21,8 @@ demo: $(STAMP)
 	$(BIN)/hipexo study --out runs/demo
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadfile
+	$(BIN)/python -m pytest -n 2 --dist loadfile -m 'not realtime'
+	$(BIN)/python -m pytest -m realtime
 
 # opensourceleg pins numpy<2 in its metadata; its loop and logger run fine on numpy 2, and the
 # benchmarks only compare against them, so it is installed without its pins.

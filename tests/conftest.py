@@ -17,3 +17,26 @@ os.environ["NUMBA_CACHE_DIR"] = os.environ[_CACHE_MARK]
 def pytest_unconfigure(config):
     if _OWN_CACHE and not hasattr(config, "workerinput"):
         shutil.rmtree(os.environ[_CACHE_MARK], ignore_errors=True)
+
+
+# Tests that measure the real-time loop, the log writer's crash safety, the UDP bridge's
+# timing or the speed of Ctrl-C run alone after the rest (`make test`'s second step): beside
+# the browser, Dask-cluster and fuzz tests on a 2-core machine they measured the neighbour, not
+# hipexo (a 2.7 s loop stall, an 0.8 s log flush in CI).
+REALTIME_FILES = {
+    "tests/runtime/test_ringlog.py", "tests/runtime/test_rt_loop.py",
+    "tests/runtime/test_rt_timing.py", "tests/runtime/test_run_cli.py",
+    "tests/runtime/test_emulator.py", "tests/device/test_bridge_auth.py",
+    "tests/console/test_process.py", "tests/console/test_browser.py",
+    "tests/console/test_view.py", "tests/test_interrupt.py", "tests/analysis/test_limb_power.py",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    import pytest
+
+    root = str(config.rootpath)
+    for item in items:
+        rel = os.path.relpath(str(item.path), root)
+        if rel in REALTIME_FILES:
+            item.add_marker(pytest.mark.realtime)
