@@ -218,7 +218,8 @@ def test_udp_bad_packets_are_counted_and_never_acted_on(tmp_path):
     dev, injected = res["device"], e["counts"]
     # every corrupted frame that reached the host while it listened was counted (a few are
     # sent before the loop starts or after it stops)
-    assert 50 <= dev["corrupt"] <= injected["corrupted"]
+    # (a corrupted frame may also be one the emulator sends twice: --duplicate-rate)
+    assert 50 <= dev["corrupt"] <= injected["corrupted"] + injected["duplicated"]
     assert dev["corrupt"] >= 0.6 * injected["corrupted"]
     assert dev["out_of_order"] >= 10 and dev["lost"] >= dev["corrupt"]
     # a corrupted frame says 5000 N: had one been acted on, the fuse fault would show
