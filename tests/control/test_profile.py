@@ -58,3 +58,31 @@ def test_invalid_spans_rejected(onset, peak, end):
 def test_config_rejects_a_peak_above_the_fuse():
     with pytest.raises(ValidationError, match="fuse"):
         ControllerConfig(profile=ProfileParams(magnitude_nm_per_kg=0.5), body_mass_kg=100.0)
+
+
+def test_mod100_is_pythons_modulo_bit_for_bit():
+    """The fast path of `mod100` (|x| < 100: no fmod call) gives Python's `x % 100.0` exactly,
+    signed zeros, NaN and the rounding of a tiny negative x up to 100.0 included."""
+    from numba import njit
+
+    from hipexo.control.profile import mod100
+
+    @njit
+    def both(xs, fast, slow):
+        for k in range(xs.size):
+            fast[k] = mod100(xs[k])
+            slow[k] = xs[k] % 100.0
+
+    edge = [0.0, -0.0, 100.0, -100.0, 1e-300, -1e-300, -1e-20, 99.99999999999999,
+            -99.99999999999999, np.nextafter(100.0, 0.0), np.nextafter(-100.0, 0.0), 250.5,
+            -250.5, 1e300, -1e300, np.inf, -np.inf, np.nan, 73.0, -17.0 + 90.0, 17.0 - 90.0]
+    rng = np.random.default_rng(3)
+    xs = np.concatenate([edge, rng.uniform(-200.0, 200.0, 5000), rng.uniform(-1e-3, 1e-3, 100)])
+    fast, slow = np.empty_like(xs), np.empty_like(xs)
+    both(xs, fast, slow)
+    python = np.array([float(x) % 100.0 for x in xs])
+    for ref in (python, slow):  # CPython's float_rem, and numba's compiled `%` before
+        assert np.array_equal(np.isnan(fast), np.isnan(ref))
+        ok = ~np.isnan(ref)
+        assert np.array_equal(fast[ok].view(np.int64), ref[ok].view(np.int64))
+    assert math.copysign(1.0, mod100(-0.0)) == 1.0 and mod100(-1e-20) == 100.0

@@ -39,12 +39,27 @@ def profile_spans(onset_pct: float, peak_pct: float, end_pct: float) -> tuple[fl
     return rise, fall
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def mod100(x: float) -> float:
+    """`x % 100.0` (Python's: result in [0, 100), NaN stays NaN), bit for bit.
+
+    For |x| < 100, fmod(x, 100) is x itself, so Python's rule reduces to one add for x < 0
+    (and +0.0 for either zero); only other x pay for the fmod call (~12 ns, the largest part
+    of the tick's profile evaluation, which needs three of them).
+    """
+    if -100.0 < x < 100.0:
+        if x < 0.0:
+            return x + 100.0
+        return x if x != 0.0 else 0.0
+    return x % 100.0
+
+
 @njit(cache=True, error_model="numpy")
 def profile_torque(s_pct: float, onset_pct: float, peak_pct: float, end_pct: float, peak_nm: float) -> float:
     """Desired extension torque (Nm) at stride phase `s_pct` (%); parameters pre-validated."""
-    rise = (peak_pct - onset_pct) % 100.0
-    fall = (end_pct - peak_pct) % 100.0
-    u = (s_pct - onset_pct) % 100.0
+    rise = mod100(peak_pct - onset_pct)
+    fall = mod100(end_pct - peak_pct)
+    u = mod100(s_pct - onset_pct)
     if u < rise:
         return 0.5 * peak_nm * (1.0 - math.cos(math.pi * u / rise))
     if u < rise + fall:
