@@ -33,8 +33,8 @@ from hipexo.control.force import flexion_spring_torque
 from hipexo.errors import InputError
 from hipexo.twin import actuator as A
 from hipexo.twin.config import TwinConfig
-from hipexo.twin.faults import EXPECTED_CODE, check_kind, due_tick, sensor_streams
-from hipexo.twin.walking import generate_walking
+from hipexo.twin.faults import EXPECTED_CODE, SensorStreams, check_kind, due_tick, sensor_streams
+from hipexo.twin.walking import Walking, generate_walking
 
 # diagnostics recorded per tick and leg besides the controller outputs
 D_TRUE_FORCE = 0
@@ -219,16 +219,28 @@ def _injected(streams, t, rec, diag, cc: ControllerConfig) -> dict:
     }
 
 
-def run_trial(
+@dataclass
+class TrialInputs:
+    """Everything the compiled loop reads, precomputed (`prepare_trial`). SIMULATED."""
+
+    controller: ControllerConfig
+    twin: TwinConfig
+    walking: Walking
+    streams: SensorStreams
+    params: np.ndarray
+    act_params: np.ndarray
+    config: dict
+
+
+def prepare_trial(
     controller: ControllerConfig | None = None,
     twin: TwinConfig | None = None,
     duration_s: float = 60.0,
     seed: int = 0,
     inject: str | None = None,
     inject_at_s: float | None = None,
-) -> TrialResult:
-    """Simulate one bilateral walking trial of the controller on the twin."""
-    t_start = time.perf_counter()
+) -> TrialInputs:
+    """Stage 1 of `run_trial`: check the arguments, generate the walking and sensor streams."""
     cc = controller if controller is not None else ControllerConfig()
     tc = twin if twin is not None else TwinConfig()
     check_kind(inject)
@@ -238,37 +250,65 @@ def run_trial(
         raise InputError(f"duration must be at least 1 s, got {duration_s}")
     walking = generate_walking(duration_s, cc.body_mass_kg, seed, tc)
     streams = sensor_streams(walking, tc, np.random.default_rng([seed, 1]), inject, inject_at_s)
-    t = walking.t_s
-    theta = walking.hip_angle_rad
-    params = cc.to_params()
+    config = {"duration_s": duration_s, "seed": seed, "inject": inject, "inject_at_s": inject_at_s}
+    return TrialInputs(cc, tc, walking, streams, cc.to_params(), A.actuator_params(tc), config)
+
+
+def run_loop(inp: TrialInputs) -> np.ndarray:
+    """Stage 2 of `run_trial`: fresh controller and actuator state, the compiled loop; returns
+    its record (N_OUT + N_DIAG, 2, n)."""
+    cc, tc, theta, streams = inp.controller, inp.twin, inp.walking.hip_angle_rad, inp.streams
     legs, shared, out = S.new_state()
-    act_p = A.actuator_params(tc)
     f0 = np.array([max(cc.pretension_n, flexion_spring_torque(
         theta[0, i], tc.flexion_spring_nm_per_rad, tc.flexion_spring_slack_rad) / tc.lever_arm_m)
         for i in range(2)])
-    act_s, delay = A.new_actuator(act_p, theta[0], f0)
-    n = t.size
-    rec = np.empty((S.N_OUT + N_DIAG, 2, n))
-    simulate(t, streams.grf_vertical_n, theta, streams.load_cell_add_n, streams.sample_id,
-             streams.remote_stop, streams.heartbeat_t_s, params, legs, shared, out, act_p,
-             act_s, delay, rec)
+    act_s, delay = A.new_actuator(inp.act_params, theta[0], f0)
+    rec = np.empty((S.N_OUT + N_DIAG, 2, inp.walking.t_s.size))
+    simulate(inp.walking.t_s, streams.grf_vertical_n, theta, streams.load_cell_add_n,
+             streams.sample_id, streams.remote_stop, streams.heartbeat_t_s, inp.params, legs,
+             shared, out, inp.act_params, act_s, delay, rec)
+    return rec
+
+
+def finish_trial(inp: TrialInputs, rec: np.ndarray, t_start: float) -> TrialResult:
+    """Stage 3 of `run_trial`: log signals, analysed strides, metrics and fault reports."""
+    cc, tc, walking, streams = inp.controller, inp.twin, inp.walking, inp.streams
+    t = walking.t_s
     rec, diag = rec[: S.N_OUT], rec[S.N_OUT :]
-    signals = _signals(t, streams, theta, rec, diag)
+    signals = _signals(t, streams, walking.hip_angle_rad, rec, diag)
     masks = analysed_strides(signals, diag[D_LEVEL], walking.heel_strikes_s)
     metrics = trial_metrics(signals, masks, walking.heel_strikes_s, cc.body_mass_kg)
     events = _fault_events(t, rec)
     metrics["fuse_trips"] = sum(e["code"] in safety.FUSE_CODES for e in events)
-    faults = [_injected(streams, t, rec, diag, cc)] if inject else events
-    metrics["simulated_s"] = float(n * tc.dt_s)
+    faults = [_injected(streams, t, rec, diag, cc)] if streams.inject else events
+    metrics["simulated_s"] = float(t.size * tc.dt_s)
     metrics["wall_s"] = time.perf_counter() - t_start
     metrics["simulated"] = True
     config = {"controller": cc.model_dump(mode="json"), "twin": tc.model_dump(mode="json"),
-              "duration_s": duration_s, "seed": seed, "inject": inject, "inject_at_s": inject_at_s}
+              **inp.config}
     diagnostics = {"true_force_n": diag[D_TRUE_FORCE].T, "assist_level": diag[D_LEVEL].T,
                    "detected_heel_strike_s": diag[D_HS_T].T,
                    "stride_period_est_s": diag[D_T_EST].T, "motor_velocity_m_per_s": diag[D_MOTOR_V].T}
     return TrialResult(signals, dict(walking.heel_strikes_s), metrics, faults, config, diagnostics,
                        masks)
+
+
+def run_trial(
+    controller: ControllerConfig | None = None,
+    twin: TwinConfig | None = None,
+    duration_s: float = 60.0,
+    seed: int = 0,
+    inject: str | None = None,
+    inject_at_s: float | None = None,
+) -> TrialResult:
+    """Simulate one bilateral walking trial of the controller on the twin.
+
+    Three stages (`prepare_trial`, `run_loop`, `finish_trial`), which `python -m benchmarks
+    twin` also times one by one.
+    """
+    t_start = time.perf_counter()
+    inp = prepare_trial(controller, twin, duration_s, seed, inject, inject_at_s)
+    return finish_trial(inp, run_loop(inp), t_start)
 
 
 def analysed_strides(signals: dict, level: np.ndarray, heel_strikes_s: dict) -> dict:
