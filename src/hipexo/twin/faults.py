@@ -84,11 +84,18 @@ def sensor_streams(
     t = walking.t_s
     n = t.size
     dt = cfg.dt_s
-    add = cfg.load_cell_bias_n + cfg.load_cell_noise_n * rng.standard_normal((n, 2))
+    # in place, the same operations as bias + noise x N(0, 1) and floor(t / T) x T: no
+    # temporaries of the trial's length
+    add = rng.standard_normal((n, 2))
+    add *= cfg.load_cell_noise_n
+    add += cfg.load_cell_bias_n
     sample_id = np.arange(n, dtype=np.int64)
     remote = np.zeros(n, dtype=np.bool_)
-    beat = np.floor(t / cfg.heartbeat_period_s) * cfg.heartbeat_period_s
-    grf = walking.grf_vertical_n.copy()
+    beat = t / cfg.heartbeat_period_s
+    np.floor(beat, out=beat)
+    beat *= cfg.heartbeat_period_s
+    # the walking's GRF is shared unless a fault rewrites it
+    grf = walking.grf_vertical_n.copy() if inject == "no-heel-strike" else walking.grf_vertical_n
     k = -1
     if inject is not None:
         at = t[-1] / 2 if inject_at_s is None else float(inject_at_s)

@@ -157,7 +157,9 @@ def walking_at(
         g = _lookup(_HIP_TABLE, p)
         angle[:, j] = np.deg2rad(lo + (hi - lo) * g)
         grf[:, j] = np.where(p < cfg.stance_fraction, scale * grf_shape(p / cfg.stance_fraction), 0.0)
-    grf += cfg.grf_noise_n * rng.standard_normal(grf.shape)
+    noise = rng.standard_normal(grf.shape)
+    noise *= cfg.grf_noise_n  # in place: the same numbers as grf + sd x N(0, 1)
+    grf += noise
     return angle, grf
 
 
