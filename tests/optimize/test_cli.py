@@ -48,6 +48,7 @@ def test_virtual_session_writes_rows_progress_and_summary(tmp_path, capsys):
     (["--bout-policy", "sometimes"], "unknown bout policy"),
     (["--budget-min", "1.5"], "leaves no time"),
     (["--participant", "Pxy"], "--participant"),
+    (["--config", "x.toml"], "--config needs a live session"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, message):
     code, _, err = run(capsys, *args, "--out", str(tmp_path))

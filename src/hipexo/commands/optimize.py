@@ -76,6 +76,7 @@ def optimize(
     rest: float = typer.Option(None, "--rest-w-per-kg", help="Live, file: standing rest, W/kg [1.4]."),
     console_on: bool = typer.Option(False, "--console", help="Live: serve the console page with the optimiser's progress (prints its address)."),
     console_port: int = typer.Option(None, "--console-port", help="Live: console port [8770; 0 = any free]."),
+    config: Path = typer.Option(None, "--config", help="Live: TOML/JSON file with a controller table (as hipexo run)."),
     cohort: int = typer.Option(None, "--cohort", help="Benchmark: number of virtual participants."),
     seeds: int = typer.Option(1, "--seeds", help="Benchmark: seeds per participant."),
     workers: int = typer.Option(D.STUDY_WORKERS, "--workers", help="Benchmark: local processes."),
@@ -108,7 +109,14 @@ def optimize(
         "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
         "console": console_on, "console_port": console_port,
+        "config_file": None if config is None else str(config), "file_config": None,
     }
+    if config is not None:
+        if device is None:
+            raise InputError("--config needs a live session (--device sim|udp://HOST:PORT)")
+        from hipexo.config.files import read_config_file
+
+        settings["file_config"] = read_config_file(config)
     if (console_on or console_port is not None) and device is None and resume is None:
         raise InputError("--console needs a live session (--device sim|udp://HOST:PORT)")
     if console_port is not None and not console_on:

@@ -339,3 +339,9 @@ BRIDGE_KEY_ENV = "HIPEXO_BRIDGE_KEY"  # environment variable holding the UDP bri
 BRIDGE_HELLO_FLOOD_MAX = 64  # datagrams a bridge end drains per tick: a flood cannot stall it
 BRIDGE_SESSION_IDLE_S = 0.5  # a bound host silent this long frees the device for a new HELLO
 CONSOLE_RT_PRIORITY = 5  # SCHED_FIFO of the console where allowed: below the writer and loop
+# --- optimize: the drift model of the magnitude optimum (issue 11, docs/optimize.md) ----------
+#: Training time constant of the drift model: ~109 min of assisted walking to expertise
+#: (95 %) [Poggensee2021], tau = 109/3 min. The naive fraction of the magnitude optimum has no
+#: published value: the participant model's population value [choice; planted on the twin].
+OPTIMIZE_DRIFT_TAU_S = 109.0 * 60.0 / 3.0
+OPTIMIZE_DRIFT_NAIVE_MAGNITUDE_FRACTION = 0.75

@@ -39,7 +39,7 @@ class Task:
     cohort_seed: int = 0
     bout_s: float = D.OPTIMIZE_BOUT_S
     policy: str = "fixed"
-    adaptation: str = "remeasure"
+    adaptation: str = "drift"
     remeasure_every: int = D.OPTIMIZE_REMEASURE_EVERY
     params: tuple[str, ...] = ("onset", "peak", "end", "mag")
     extra: dict = field(default_factory=dict)  # {optimizer: keyword options of its class}
@@ -140,13 +140,13 @@ def aggregate(runs: list[dict]) -> dict:
 
 
 def _label(r: dict) -> str:
-    if r["adaptation"] == "remeasure" or r["optimizer"] in ("grid", "random"):
+    if r["adaptation"] == "drift" or r["optimizer"] in ("grid", "random"):
         return r["optimizer"]
-    return f"{r['optimizer']} (adaptation: none)"
+    return f"{r['optimizer']} (adaptation: {r['adaptation']})"
 
 
 def tasks_for(n: int, seeds: int, optimizers: list[str], budget_s: float, **kw) -> list[Task]:
-    adaptations = kw.pop("adaptations", ("remeasure",))
+    adaptations = kw.pop("adaptations", ("drift",))
     out = []
     for name in optimizers:
         for adaptation in adaptations if name not in ("grid", "random") else ("remeasure",):

@@ -238,7 +238,9 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
         breaths = FileBreaths(Path(kind), s["gas_offset_s"], s["gas_timeout_s"], mass,
                               s["rest_w_per_kg"] or D.REST_METABOLIC_W_PER_KG)
     opt = make_optimizer(s["optimizer"], space, s["seed"])
-    cc, tc = build_configs({}, {"mass": mass, "magnitude": 0.0}, "flags")  # opens at Power-Off
+    # opens at Power-Off; a --config file's controller (and twin) tables as in `hipexo run`
+    cc, tc = build_configs(s.get("file_config") or {}, {"mass": mass, "magnitude": 0.0},
+                           s.get("config_file") or "flags")
     spec = SessionSpec(device=device, duration_s=None, controller=cc,
                        twin=tc if device == "sim" else None, seed=s["seed"], rt_priority=50,
                        bind=s.get("bind"))

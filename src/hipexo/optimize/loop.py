@@ -12,8 +12,12 @@ Adaptation (the participant learns, so the same profile costs less later): with
 ``adaptation="remeasure"`` the incumbent is measured again after every
 `OPTIMIZE_REMEASURE_EVERY` new candidates (the latest estimate replaces the old one, so an
 early, under-adapted measurement cannot keep or lose the incumbent its place) and Bayesian
-optimisation models the drift (time as an input, `hipexo.optimize.bayes`); with "none" it
-does neither. The benchmark runs both (docs/optimize.md).
+optimisation models the drift of the cost (time as an input, `hipexo.optimize.bayes`);
+``"drift"`` (default) adds the drift model of the magnitude optimum
+(`hipexo.optimize.drift`): the optimiser's magnitude is the trained wearer's, each bout
+commands the fraction of it the wearer needs at the assisted time so far, and the incumbent
+is the trained profile; with "none" it does none of these. The benchmark runs all three
+(docs/optimize.md).
 """
 
 from __future__ import annotations
@@ -28,10 +32,11 @@ from hipexo.config import defaults as D
 from hipexo.control.config import ProfileParams
 from hipexo.errors import InputError
 from hipexo.optimize.bouts import BoutPolicy
+from hipexo.optimize.drift import DriftModel
 from hipexo.optimize.space import FIELDS, Space
 from hipexo.optimize.transition import BoutEstimate, change_pct
 
-ADAPTATION = ("remeasure", "none")
+ADAPTATION = ("drift", "remeasure", "none")
 MIN_BOUT_S = 30.0  # a shorter remainder of the budget is not walked
 
 
@@ -53,12 +58,13 @@ class LoopConfig:
     budget_s: float
     policy: BoutPolicy = field(default_factory=BoutPolicy)
     baseline_s: float = D.OPTIMIZE_BASELINE_S
-    adaptation: str = "remeasure"
+    adaptation: str = "drift"
     remeasure_every: int = D.OPTIMIZE_REMEASURE_EVERY
+    drift_model: DriftModel = field(default_factory=DriftModel)  # used with adaptation "drift"
 
     def __post_init__(self) -> None:
         if self.adaptation not in ADAPTATION:
-            raise InputError(f"unknown --adaptation {self.adaptation!r}; choose remeasure or none")
+            raise InputError(f"unknown --adaptation {self.adaptation!r}; choose drift, remeasure or none")
         if not self.budget_s >= self.baseline_s + MIN_BOUT_S:
             raise InputError(
                 f"--budget-min {self.budget_s / 60:g} leaves no time after the "
@@ -81,6 +87,12 @@ def _incumbent(opt, rows: list[dict]) -> tuple[np.ndarray, float, float]:
         if r["kind"] != "baseline" and _same(r["x"], x):
             return x, r["estimated_change_pct"], r["se_pct"]
     return x, math.nan, math.nan
+
+
+def _assisted_s(rows: list[dict]) -> float:
+    """Assisted walking time of the session so far, s (every powered bout)."""
+    return float(sum(r["bout_s"] for r in rows
+                     if r["kind"] != "baseline" and (r.get("magnitude_nm_per_kg") or 0.0) > 0.0))
 
 
 def replay(opt, rows: list[dict], budget_s: float) -> None:
@@ -110,7 +122,10 @@ def run_session(
 ) -> tuple[list[dict], str]:
     """Run (or continue) a session; returns (rows, how it ended). `on_row(rows)` after each bout."""
     rows = list(rows or [])
-    remeasure = cfg.adaptation == "remeasure" and opt.name not in ("grid", "random")
+    remeasure = cfg.adaptation in ("drift", "remeasure") and opt.name not in ("grid", "random")
+    drift = (cfg.drift_model if remeasure and cfg.adaptation == "drift" and "magnitude_nm_per_kg" in space.names
+             else None)
+    mag_floor = float(space.lo[space.names.index("magnitude_nm_per_kg")]) if drift is not None else 0.0
     replay(opt, rows, cfg.budget_s)
     if rows:
         source.restore(rows[-1]["state"])
@@ -147,6 +162,8 @@ def run_session(
                     bout = remaining
                 last_bout = bout
             desired = space.profile(x) if x is not None else None
+            if drift is not None and desired is not None:  # what the wearer needs now
+                desired = drift.now(desired, _assisted_s(rows) + 0.5 * bout, mag_floor)
             t_frac = (walked + 0.5 * bout) / cfg.budget_s
             m = source.measure(desired, bout, len(rows))
             walked += m.bout_s
