@@ -4,7 +4,7 @@
     python scripts/optimize_docs.py --quick    # 5 participants x 1 seed (a check of the script)
 
 Runs `hipexo optimize --cohort 10 --seeds 3 --optimizer cma,bo,grid,random --budget-min 30
---adaptation remeasure,none`, writes docs/img/optimize_benchmark.png and replaces the part of
+--adaptation drift,remeasure,none --prior on,off`, writes docs/img/optimize_benchmark.png and replaces the part of
 docs/optimize.md between the `benchmark:start` and `benchmark:end` markers with the table.
 """
 
@@ -43,6 +43,9 @@ def table(res: dict, command: str) -> str:
             f"{fmt(o['median_minutes_to_80_pct'], 1)} | {fmt(o['median_minutes_to_95_pct'], 1)} | "
             f"{o['cumulative_excess_cost']:.0f} | {o['median_walking_min']:.0f} |"
         )
+    prior = next(iter(res["optimizers"].values()))["median_prior_profile_fraction"]
+    lines += ["", f"Reference without any search: the population prior's profile itself reaches a median "
+              f"{prior:.2f} of the achievable reduction on the same participants (fully adapted)."]
     return "\n".join(lines)
 
 
@@ -51,7 +54,8 @@ def main(argv: list[str]) -> int:
     out = ROOT / "runs" / "optimize-benchmark"
     n, seeds = (5, 1) if quick else (10, 3)
     args = ["optimize", "--cohort", str(n), "--seeds", str(seeds), "--optimizer", "cma,bo,grid,random",
-            "--budget-min", "30", "--adaptation", "remeasure,none", "--out", str(out), "--json"]
+            "--budget-min", "30", "--adaptation", "drift,remeasure,none", "--prior", "on,off",
+            "--out", str(out), "--json"]
     command = "hipexo " + " ".join(a for a in args if a not in ("--out", str(out)))
     proc = subprocess.run([sys.executable, "-m", "hipexo", *args], capture_output=True, text=True, check=False)
     if proc.returncode != 0:

@@ -66,7 +66,8 @@ def optimize(
     bout_s: float = typer.Option(D.OPTIMIZE_BOUT_S, "--bout-s", help="Bout length, s (adaptive: the first)."),
     bout_policy: str = typer.Option("fixed", "--bout-policy", help="fixed or adaptive."),
     baseline_s: float = typer.Option(D.OPTIMIZE_BASELINE_S, "--baseline-s", help="Power-Off baseline bout, s."),
-    adaptation: str = typer.Option("remeasure", "--adaptation", help="remeasure (the incumbent, and BO models drift) or none."),
+    adaptation: str = typer.Option("drift", "--adaptation", help="drift (re-measure + the drift model of the magnitude optimum), remeasure or none (a list with --cohort)."),
+    prior: str = typer.Option("on", "--prior", help="on: CMA-ES and BO start from the population prior; off (a list with --cohort)."),
     resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
     device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
     bind: str = typer.Option(None, "--bind", help="Live: local address for a non-loopback device."),
@@ -95,10 +96,22 @@ def optimize(
     if not 1.0 <= budget_min <= 24 * 60:
         raise InputError(f"--budget-min must be 1-1440, got {budget_min:g}")
     policy = BoutPolicy(bout_policy, bout_s)
+    from hipexo.optimize.loop import ADAPTATION
+
+    adaptations = [a.strip() for a in adaptation.split(",") if a.strip()]
+    priors = [v.strip() for v in prior.split(",") if v.strip()]
+    for a in adaptations:
+        if a not in ADAPTATION:
+            raise InputError(f"unknown --adaptation {a!r}; choose drift, remeasure or none")
+    for v in priors:
+        if v not in ("on", "off"):
+            raise InputError(f"--prior must be on or off, not {v!r}")
+    if cohort is None and (len(adaptations) != 1 or len(priors) != 1):
+        raise InputError("--adaptation and --prior take one value outside --cohort")
     fixed = {"onset_pct": onset, "peak_pct": peak, "end_pct": end_timing, "magnitude_nm_per_kg": magnitude}
     if cohort is not None:
-        return _benchmark(cohort, seeds, names, params, budget_min, policy, adaptation, workers,
-                          scheduler, out, as_json)
+        return _benchmark(cohort, seeds, names, params, budget_min, policy, adaptations, workers,
+                          scheduler, out, as_json, priors=tuple(v == "on" for v in priors))
     if len(names) != 1:
         raise InputError("--optimizer takes one name outside --cohort")
     folder = out_dir("optimize", resume if resume is not None else out)
@@ -106,7 +119,7 @@ def optimize(
         "participant": participant, "seed": seed, "cohort_seed": cohort_seed, "optimizer": names[0],
         "params": params, "bounds": bounds, "fixed": fixed, "mag_max": mag_max, "mass": mass,
         "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
-        "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "bind": bind, "breaths": breaths,
+        "baseline_s": baseline_s, "adaptation": adaptation, "prior": prior, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
         "console": console_on, "console_port": console_port,
         "config_file": None if config is None else str(config), "file_config": None,
@@ -160,7 +173,7 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
     space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
     cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
                      baseline_s=s["baseline_s"], adaptation=s["adaptation"])
-    opt = make_optimizer(s["optimizer"], space, s["seed"])
+    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
     if s["optimizer"] == "bo" and s["adaptation"] == "none":
         opt.drift = False
     source = VirtualSource(p, s["seed"])
@@ -184,8 +197,8 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
     return summary
 
 
-def _benchmark(n, seeds, names, params, budget_min, policy, adaptation, workers, scheduler, out,
-               as_json) -> None:
+def _benchmark(n, seeds, names, params, budget_min, policy, adaptations, workers, scheduler, out,
+               as_json, priors=(True,)) -> None:
     import pandas as pd
 
     from hipexo.optimize.benchmark import run_benchmark, tasks_for
@@ -195,10 +208,9 @@ def _benchmark(n, seeds, names, params, budget_min, policy, adaptation, workers,
     if not 1 <= n <= 200 or not 1 <= seeds <= 100:
         raise InputError("--cohort must be 1-200 and --seeds 1-100")
     parse_params(params)
-    adaptations = tuple(a.strip() for a in adaptation.split(","))
     folder = out_dir("optimize", out)
     tasks = tasks_for(n, seeds, names, budget_min * 60.0, bout_s=policy.bout_s, policy=policy.kind,
-                      adaptations=adaptations, params=tuple(p.strip() for p in params.split(",")))
+                      adaptations=tuple(adaptations), priors=priors, params=tuple(p.strip() for p in params.split(",")))
     result = run_benchmark(tasks, workers=workers, scheduler=scheduler)
     runs = pd.DataFrame([{k: v for k, v in r.items() if k != "trajectory"} for r in result["runs"]])
     (folder / "benchmark_runs.csv").write_text(f"# {SIMULATED_LABEL}\n" + runs.to_csv(index=False))

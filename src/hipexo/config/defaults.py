@@ -345,3 +345,6 @@ CONSOLE_RT_PRIORITY = 5  # SCHED_FIFO of the console where allowed: below the wr
 #: published value: the participant model's population value [choice; planted on the twin].
 OPTIMIZE_DRIFT_TAU_S = 109.0 * 60.0 / 3.0
 OPTIMIZE_DRIFT_NAIVE_MAGNITUDE_FRACTION = 0.75
+#: Bayesian optimisation with the population prior searches its Gaussian widened this many
+#: times (between-person SD x 2: a person 2 SD from the mean is inside 1 SD of the search) [choice].
+OPTIMIZE_BO_PRIOR_WIDTH_SD = 2.0

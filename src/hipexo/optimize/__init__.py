@@ -13,16 +13,18 @@ from hipexo.errors import InputError
 OPTIMIZERS = ("cma", "bo", "grid", "random")
 
 
-def make_optimizer(name: str, space, seed: int = 0, **options):
-    """The optimiser called `name` (see OPTIMIZERS) over `space`; `options` go to its class."""
+def make_optimizer(name: str, space, seed: int = 0, prior: bool = True, **options):
+    """The optimiser called `name` (see OPTIMIZERS) over `space`; `options` go to its class.
+    `prior`: CMA-ES and BO start from the population prior (`hipexo.optimize.prior`); the
+    baselines never use it."""
     from hipexo.optimize.baselines import Grid, RandomSearch
     from hipexo.optimize.bayes import BayesOpt
     from hipexo.optimize.cmaes import CmaEs
 
     if name == "cma":
-        return CmaEs(space, seed, **options)
+        return CmaEs(space, seed, **{"start": "prior" if prior else "centre", **options})
     if name == "bo":
-        return BayesOpt(space, seed, **options)
+        return BayesOpt(space, seed, **{"prior": bool(prior), **options})
     if name == "grid":
         return Grid(space, seed)
     if name == "random":

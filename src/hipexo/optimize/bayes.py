@@ -48,7 +48,8 @@ class BayesOpt(Optimizer):
 
     def __init__(self, space: Space, seed: int = 0, n_initial: int = D.OPTIMIZE_BO_INITIAL,
                  drift: bool = True, local_sd: float = 0.08, n_global: int = 1024,
-                 recommend_from: str = "evaluated", length_scale_min: float = 0.05) -> None:
+                 recommend_from: str = "evaluated", length_scale_min: float = 0.05,
+                 prior: bool = True, prior_width: float = D.OPTIMIZE_BO_PRIOR_WIDTH_SD) -> None:
         super().__init__(space, seed)
         if recommend_from not in ("evaluated", "posterior", "observed"):
             raise ValueError(f"BO recommend_from must be evaluated, posterior or observed, not {recommend_from!r}")
@@ -62,6 +63,13 @@ class BayesOpt(Optimizer):
         self.n_global = int(n_global)
         sobol = qmc.Sobol(space.dim, scramble=True, seed=self.seed)
         pts = sobol.random(64)
+        self._prior = None
+        if prior:  # the population prior: its mean first, then Sobol points of its Gaussian
+            from hipexo.optimize.prior import unit_prior
+
+            mean, sd = unit_prior(space)
+            self._prior = (space.repair(mean), sd * float(prior_width))
+            pts = np.vstack([self._prior[0], self._from_prior(pts[1:], 1.0 / float(prior_width))])
         self._design = [p for p in pts if space.feasible(p)][: self.n_initial]
         if len(self._design) < self.n_initial:
             self._design += list(space.sample(np.random.default_rng([self.seed, 7]),
@@ -130,7 +138,11 @@ class BayesOpt(Optimizer):
         return float(k.k2.noise_level) * float(np.mean(scale) ** 2)
 
     def _told(self, x, y, se, t) -> None:
-        self._gp = None  # refit lazily
+        # refit now: each fit starts from the previous one's hyperparameters, so the chain
+        # of fits must depend on the tells alone (a replay on --resume then matches exactly)
+        self._gp = None
+        if len(self.y) >= 2:
+            self._fit()
 
     # -- proposals ------------------------------------------------------------------------
     def ask(self) -> np.ndarray:
@@ -149,8 +161,17 @@ class BayesOpt(Optimizer):
         aei = ei * (1.0 - noise_sd / np.sqrt(s**2 + noise_sd**2))
         return cands[int(np.argmax(aei))]
 
+    def _from_prior(self, u: np.ndarray, scale: float = 1.0) -> np.ndarray:
+        """Unit-cube points u mapped onto the prior's Gaussian (its SD x prior_width x scale),
+        clipped into the cube."""
+        mean, sd = self._prior
+        z = norm.ppf(np.clip(u, 1e-6, 1.0 - 1e-6))
+        return np.clip(mean + z * sd * scale, 0.0, 1.0)
+
     def _candidates(self, rng: np.random.Generator) -> np.ndarray:
         sob = qmc.Sobol(self.space.dim, scramble=True, seed=rng).random(self.n_global)
+        if self._prior is not None:  # search where the population's optima lie (Ding 2018)
+            sob = self._from_prior(sob)
         X = np.array(self.X)
         order = np.argsort(np.array(self.y))[:5]
         local = X[order][rng.integers(0, len(order), 512)]

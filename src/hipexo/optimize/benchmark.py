@@ -42,6 +42,7 @@ class Task:
     adaptation: str = "drift"
     remeasure_every: int = D.OPTIMIZE_REMEASURE_EVERY
     params: tuple[str, ...] = ("onset", "peak", "end", "mag")
+    prior: bool = True  # CMA-ES and BO start from the population prior
     extra: dict = field(default_factory=dict)  # {optimizer: keyword options of its class}
 
 
@@ -78,12 +79,19 @@ def run_task(task: Task) -> dict:
         budget = D.OPTIMIZE_BASELINE_S + 10 * bout if grid else task.budget_s
         cfg = LoopConfig(budget_s=budget, policy=BoutPolicy("fixed" if grid else task.policy, bout),
                          adaptation=task.adaptation, remeasure_every=task.remeasure_every)
-        opt = make_optimizer(task.optimizer, space, task.seed, **task.extra.get(task.optimizer, {}))
+        opt = make_optimizer(task.optimizer, space, task.seed, prior=task.prior,
+                             **task.extra.get(task.optimizer, {}))
         if task.optimizer == "bo" and task.adaptation == "none":
             opt.drift = False
         rows, _ = run_session(space, opt, VirtualSource(p, task.seed), cfg)
         achievable = p.achievable_change_pct()
         paper = p.paper_best_change_pct()
+        from hipexo.control.config import ProfileParams
+        from hipexo.optimize.prior import load_prior
+        from hipexo.optimize.virtual import VirtualSource as _V
+
+        # reference: the population prior's profile itself, no search (TRUE, fully adapted)
+        prior_pct = p.change_pct(_V(p, task.seed).delivered(ProfileParams(**load_prior()["mean"])), math.inf)
     walk = np.array([r["walking_min"] for r in rows])
     inc = np.array([r["incumbent_true_change_adapted_pct"] for r in rows])
     frac = np.where(np.isfinite(inc), inc / achievable, 0.0)
@@ -97,6 +105,7 @@ def run_task(task: Task) -> dict:
         "final_true_change_pct": float(inc[-1]),
         "final_estimated_change_pct": float(rows[-1]["incumbent_estimated_change_pct"]),
         "fraction_of_achievable": final,
+        "prior_profile_fraction": float(prior_pct / achievable),
         "beats_paper_best": bool(inc[-1] < paper),
         "minutes_to_80_pct": minutes_to(walk, frac, 0.8),
         "minutes_to_95_pct": minutes_to(walk, frac, 0.95),
@@ -135,24 +144,31 @@ def aggregate(runs: list[dict]) -> dict:
             "median_minutes_to_95_pct": _median(r["minutes_to_95_pct"] for r in sel),
             "cumulative_excess_cost": float(np.median([r["cumulative_excess_cost"] for r in sel])),
             "median_walking_min": float(np.median([r["walking_min"] for r in sel])),
+            "median_prior_profile_fraction": float(np.median([r["prior_profile_fraction"] for r in sel])),
         }
     return out
 
 
 def _label(r: dict) -> str:
-    if r["adaptation"] == "drift" or r["optimizer"] in ("grid", "random"):
+    if r["optimizer"] in ("grid", "random"):
         return r["optimizer"]
-    return f"{r['optimizer']} (adaptation: {r['adaptation']})"
+    notes = [] if r["adaptation"] == "drift" else [f"adaptation: {r['adaptation']}"]
+    notes += [] if r.get("prior", True) else ["no prior"]
+    return r["optimizer"] + (f" ({', '.join(notes)})" if notes else "")
 
 
 def tasks_for(n: int, seeds: int, optimizers: list[str], budget_s: float, **kw) -> list[Task]:
     adaptations = kw.pop("adaptations", ("drift",))
+    priors = kw.pop("priors", (True,))
     out = []
     for name in optimizers:
-        for adaptation in adaptations if name not in ("grid", "random") else ("remeasure",):
-            for i in range(n):
-                for s in range(seeds):
-                    out.append(Task(i, s, name, budget_s, n_participants=n, adaptation=adaptation, **kw))
+        plain = name in ("grid", "random")
+        for adaptation in ("remeasure",) if plain else adaptations:
+            for prior in (False,) if plain else priors:
+                for i in range(n):
+                    for s in range(seeds):
+                        out.append(Task(i, s, name, budget_s, n_participants=n, adaptation=adaptation,
+                                        prior=prior, **kw))
     return out
 
 
@@ -174,7 +190,7 @@ def run_benchmark(tasks: list[Task], workers: int = D.STUDY_WORKERS, scheduler: 
 
         with ProcessPoolExecutor(workers) as ex:
             runs = list(ex.map(run_task, ordered, chunksize=1))
-    runs = sorted(runs, key=lambda r: (r["optimizer"], r["adaptation"], r["participant"], r["seed"]))
+    runs = sorted(runs, key=lambda r: (r["optimizer"], r["adaptation"], not r["prior"], r["participant"], r["seed"]))
     wall = time.perf_counter() - t0
     walked = sum(r["walking_min"] for r in runs) * 60.0
     return {"optimizers": aggregate(runs), "runs": runs, "wall_s": wall,

@@ -34,22 +34,32 @@ class CmaEs(Optimizer):
     name = "cma"
 
     def __init__(self, space: Space, seed: int = 0, sigma0: float = D.OPTIMIZE_CMA_SIGMA0,
-                 popsize: int | None = None, incumbent: str = "best") -> None:
+                 popsize: int | None = None, incumbent: str = "best", start: str = "prior") -> None:
         import cma
 
         super().__init__(space, seed)
         if incumbent not in ("best", "mean"):
             raise ValueError(f"CMA-ES incumbent must be 'best' or 'mean', not {incumbent!r}")
+        if start not in ("prior", "centre"):
+            raise ValueError(f"CMA-ES start must be 'prior' or 'centre', not {start!r}")
         self.incumbent = incumbent
+        x0, stds = space.anchor(), None
+        if start == "prior":  # the population's optimum, one between-person SD as the step
+            from hipexo.optimize.prior import unit_prior
+
+            mean, sd = unit_prior(space)
+            x0, stds = space.repair(mean), np.clip(sd, 0.02, 0.5) / sigma0
         self._rng_state = np.random.RandomState(self.seed + 1).get_state()
         opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,
                 "verb_log": 0, "verb_disp": 0, "CMA_diagonal": False}
         if popsize is not None:
             opts["popsize"] = int(popsize)
+        if stds is not None:
+            opts["CMA_stds"] = list(stds) + ([1.0] if space.dim == 1 else [])
         if space.dim == 1:  # pycma needs two dimensions: a dummy second coordinate, ignored
             opts["bounds"] = [[0.0, 0.0], [1.0, 1.0]]
         with self._own_rng(), contextlib.redirect_stdout(io.StringIO()):
-            x0 = np.r_[space.anchor(), 0.5] if space.dim == 1 else space.anchor()
+            x0 = np.r_[x0, 0.5] if space.dim == 1 else x0
             self.es = cma.CMAEvolutionStrategy(x0, sigma0, opts)
         self._batch: list[np.ndarray] = []  # genotypes of the generation being handed out
         self._given = 0

@@ -237,7 +237,9 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     else:
         breaths = FileBreaths(Path(kind), s["gas_offset_s"], s["gas_timeout_s"], mass,
                               s["rest_w_per_kg"] or D.REST_METABOLIC_W_PER_KG)
-    opt = make_optimizer(s["optimizer"], space, s["seed"])
+    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
+    if s["optimizer"] == "bo" and s["adaptation"] == "none":
+        opt.drift = False
     # opens at Power-Off; a --config file's controller (and twin) tables as in `hipexo run`
     cc, tc = build_configs(s.get("file_config") or {}, {"mass": mass, "magnitude": 0.0},
                            s.get("config_file") or "flags")
