@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -70,3 +71,31 @@ def test_console_options_reject_bad_input_with_one_line(args, message, capsys, t
     assert main(["optimize", "--budget-min", "1", *args, "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+@pytest.mark.parametrize("before_min", [0.0, 30.0])
+def test_drift_model_commands_the_trained_magnitude_scaled_to_the_wearers_state(tmp_path, capsys, before_min):
+    """The default session (drift model): `best.params` is the trained profile, `params_now` the
+    same at rho(t) of the assisted time at the end (by hand from the rows), with the experience
+    before the session (--assisted-before-min) counted; each bout commanded its candidate so."""
+    from hipexo.optimize.drift import DriftModel
+
+    code, out, err = run(capsys, "--participant", "P02", "--seed", "1", "--optimizer", "cma",
+                         "--budget-min", "6", "--bout-s", "60", "--baseline-s", "60",
+                         "--assisted-before-min", str(before_min), "--out", str(tmp_path), "--json")
+    assert code == 0, err
+    res = json.loads(out)
+    rows = pd.read_csv(tmp_path / "evaluations.csv", comment="#")
+    assert rows["kind"].iloc[-1] == "final"
+    powered = rows.iloc[1:]
+    t = 60.0 * before_min + powered.loc[powered["magnitude_nm_per_kg"] > 0, "bout_s"].sum()
+    rho = 1.0 - 0.25 * np.exp(-t / (109.0 * 60.0 / 3.0))
+    assert rho == pytest.approx(DriftModel().fraction(t))  # the documented law and constants
+    m = res["best"]["params"]["magnitude_nm_per_kg"]
+    assert res["best"]["params_now"]["magnitude_nm_per_kg"] == pytest.approx(m * rho)
+    # the final bout walked the incumbent of the row before it, commanded at rho(its middle)
+    prev, last = rows.iloc[-2], rows.iloc[-1]
+    t_mid = t - 0.5 * last["bout_s"]
+    assert last["magnitude_nm_per_kg"] == pytest.approx(prev["incumbent_magnitude_nm_per_kg"] * DriftModel().fraction(t_mid))
+    assert m > res["best"]["params_now"]["magnitude_nm_per_kg"]  # trained > naive
+    assert res["best"]["params_now"]["end_pct"] == pytest.approx(res["best"]["params"]["end_pct"])

@@ -67,6 +67,7 @@ def optimize(
     bout_policy: str = typer.Option("fixed", "--bout-policy", help="fixed or adaptive."),
     baseline_s: float = typer.Option(D.OPTIMIZE_BASELINE_S, "--baseline-s", help="Power-Off baseline bout, s."),
     adaptation: str = typer.Option("drift", "--adaptation", help="drift (re-measure + the drift model of the magnitude optimum), remeasure or none (a list with --cohort)."),
+    assisted_before_min: float = typer.Option(0.0, "--assisted-before-min", help="Drift model: the wearer's assisted walking before this session, min."),
     prior: str = typer.Option("on", "--prior", help="on: CMA-ES and BO start from the population prior; off (a list with --cohort)."),
     resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
     device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
@@ -106,6 +107,8 @@ def optimize(
     for v in priors:
         if v not in ("on", "off"):
             raise InputError(f"--prior must be on or off, not {v!r}")
+    if not 0.0 <= assisted_before_min <= 1e5:
+        raise InputError(f"--assisted-before-min must be 0-100000, got {assisted_before_min:g}")
     if cohort is None and (len(adaptations) != 1 or len(priors) != 1):
         raise InputError("--adaptation and --prior take one value outside --cohort")
     fixed = {"onset_pct": onset, "peak_pct": peak, "end_pct": end_timing, "magnitude_nm_per_kg": magnitude}
@@ -119,7 +122,8 @@ def optimize(
         "participant": participant, "seed": seed, "cohort_seed": cohort_seed, "optimizer": names[0],
         "params": params, "bounds": bounds, "fixed": fixed, "mag_max": mag_max, "mass": mass,
         "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
-        "baseline_s": baseline_s, "adaptation": adaptation, "prior": prior, "device": device, "bind": bind, "breaths": breaths,
+        "baseline_s": baseline_s, "adaptation": adaptation, "prior": prior,
+        "assisted_before_s": 60.0 * assisted_before_min, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
         "console": console_on, "console_port": console_port,
         "config_file": None if config is None else str(config), "file_config": None,
@@ -158,6 +162,7 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
 
     from hipexo.optimize import make_optimizer, store
     from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.drift import DriftModel
     from hipexo.optimize.loop import LoopConfig, run_session
     from hipexo.optimize.report import convergence_figure, session_summary
     from hipexo.optimize.space import device_ceiling_nm_per_kg
@@ -172,7 +177,8 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
                          f"{device_ceiling_nm_per_kg(p.base.body_mass_kg):.3g} Nm/kg")
     space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
     cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
+                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
     opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
     if s["optimizer"] == "bo" and s["adaptation"] == "none":
         opt.drift = False

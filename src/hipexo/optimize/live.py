@@ -205,6 +205,7 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     from hipexo.commands.optimize import _participant, _space
     from hipexo.optimize import make_optimizer, store
     from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.drift import DriftModel
     from hipexo.optimize.loop import LoopConfig, run_session
     from hipexo.optimize.report import convergence_figure, session_summary
     from hipexo.optimize.space import device_ceiling_nm_per_kg
@@ -231,7 +232,8 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
         ceiling = s["mag_max"]
     space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
     cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
+                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
     if kind == "twin":
         breaths = TwinBreaths(participant, s["seed"], folder)
     else:

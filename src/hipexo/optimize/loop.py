@@ -192,6 +192,10 @@ def run_session(
             xi, ci, si = _incumbent(opt, rows)
             pi = space.profile(xi)
             row.update(_params("incumbent_", pi))
+            # the incumbent as the wearer should get it now (the drift model's fraction of the
+            # trained magnitude at the assisted time so far)
+            pn = drift.now(pi, _assisted_s(rows), mag_floor) if drift is not None else pi
+            row.update(_params("incumbent_now_", pn))
             row.update(incumbent_estimated_change_pct=ci, incumbent_se_pct=si)
             row.update(m.truth)
             if hasattr(source, "truth_of"):

@@ -26,6 +26,8 @@ def session_summary(rows: list[dict], simulated: bool, ending: str, extra: dict 
     best = {"params": {f: last[f"incumbent_{f}"] for f in FIELDS},
             "estimated_change_pct": _f(last["incumbent_estimated_change_pct"]),
             "se_pct": _f(last["incumbent_se_pct"])}
+    if f"incumbent_now_{FIELDS[0]}" in last:  # the same for the wearer's state at the end
+        best["params_now"] = {f: last[f"incumbent_now_{f}"] for f in FIELDS}
     if "incumbent_true_change_adapted_pct" in last:
         best["true_change_pct"] = last["incumbent_true_change_adapted_pct"]
     out = {
