@@ -1,6 +1,8 @@
 """Which parameter of the final incumbent loses most of the achievable reduction (SIMULATED).
 
-    python scripts/optimize_diagnose.py random      # or cma, bo
+    python scripts/optimize_diagnose.py random                  # or cma, bo (the defaults now)
+    python scripts/optimize_diagnose.py cma remeasure off       # the settings before the drift
+                                                                # model and the prior
 
 For 10 landscape participants x 3 seeds x 30 min (the benchmark's sessions, default
 settings) prints the median true fraction of the achievable reduction (fully adapted) of the
@@ -21,7 +23,7 @@ FIELDS = ["onset_pct", "peak_pct", "end_pct", "magnitude_nm_per_kg"]
 
 
 def one(args) -> list[float]:
-    i, seed, name = args
+    i, seed, name, adaptation, prior = args
     from threadpoolctl import threadpool_limits
 
     from hipexo.optimize import make_optimizer
@@ -33,9 +35,9 @@ def one(args) -> list[float]:
     with threadpool_limits(1):
         p = make_landscape_cohort(10, 0)[i]
         space = Space.build(["onset", "peak", "end", "mag"])
-        opt = make_optimizer(name, space, seed)
+        opt = make_optimizer(name, space, seed, prior=prior == "on")
         src = VirtualSource(p, seed)
-        run_session(space, opt, src, LoopConfig(budget_s=1800.0))
+        run_session(space, opt, src, LoopConfig(budget_s=1800.0, adaptation=adaptation))
         achievable = p.achievable_change_pct()
         inc, best = space.profile(opt.recommend()), p.optimum(math.inf)
         out = [p.change_pct(src.delivered(inc), math.inf) / achievable]
@@ -48,8 +50,10 @@ def one(args) -> list[float]:
 
 def main(argv: list[str]) -> int:
     name = argv[0] if argv else "random"
+    adaptation = argv[1] if len(argv) > 1 else "drift"
+    prior = argv[2] if len(argv) > 2 else "on"
     with ProcessPoolExecutor(2) as ex:
-        r = np.array(list(ex.map(one, [(i, s, name) for i in range(10) for s in range(3)])))
+        r = np.array(list(ex.map(one, [(i, s, name, adaptation, prior) for i in range(10) for s in range(3)])))
     med = np.median(r, axis=0)
     print(f"SIMULATED {name}: fraction {med[0]:.2f}; with the true adapted onset {med[1]:.2f}, "
           f"peak {med[2]:.2f}, end {med[3]:.2f}, magnitude {med[4]:.2f}; "

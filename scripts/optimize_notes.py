@@ -50,7 +50,7 @@ def evaluations_needed() -> None:
         fr = []
         for i, p in enumerate(make_landscape_cohort(10, 0)):
             rng = np.random.default_rng(i)
-            opt = make_optimizer("bo", space, 0, drift=False)
+            opt = make_optimizer("bo", space, 0, drift=False, prior=False)  # as measured in the docs
             for _ in range(n):
                 x = opt.ask()
                 opt.tell(x, p.change_pct(m(space.profile(x)), math.inf) + rng.normal(0, 1.5), 1.5)
