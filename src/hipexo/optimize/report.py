@@ -94,9 +94,10 @@ def benchmark_figure(result: dict, path: Path) -> Path:
 
     from hipexo.optimize.benchmark import _label
 
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, ax = plt.subplots(figsize=(9.5, 4.6))
     names = list(result["optimizers"])
     grid_t = np.linspace(0, max(r["walking_min"] for r in result["runs"]), 200)
+    colours = plt.get_cmap("tab20").colors
     for i, name in enumerate(names):
         runs = [r for r in result["runs"] if _label(r) == name]
         curves = []
@@ -113,16 +114,20 @@ def benchmark_figure(result: dict, path: Path) -> Path:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 q = np.nanpercentile(c, [25, 50, 75], axis=0)
-        ax.plot(grid_t, q[1], color=f"C{i}", label=name)
-        ax.fill_between(grid_t, q[0], q[2], color=f"C{i}", alpha=0.15)
+        variant = "(" in name  # an ablation: its median only, thin and dashed
+        colour = colours[i % len(colours)]
+        ax.plot(grid_t, q[1], color=colour, label=name, lw=1.0 if variant else 2.0,
+                ls="--" if variant else "-")
+        if not variant:
+            ax.fill_between(grid_t, q[0], q[2], color=colour, alpha=0.12)
     ax.axhline(0.8, color="0.5", ls=":", lw=1)
     ax.set_xlabel("walking time, min")
     ax.set_ylabel("fraction of the achievable reduction (TRUE)")
     ax.set_ylim(-0.5, 1.05)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_title("incumbent's true fully adapted saving / achievable (median, quartiles)", fontsize=9)
     fig.text(0.01, 0.01, SIMULATED_LABEL, fontsize=7, color="0.4")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path
