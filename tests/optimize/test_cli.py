@@ -99,3 +99,12 @@ def test_drift_model_commands_the_trained_magnitude_scaled_to_the_wearers_state(
     assert last["magnitude_nm_per_kg"] == pytest.approx(prev["incumbent_magnitude_nm_per_kg"] * DriftModel().fraction(t_mid))
     assert m > res["best"]["params_now"]["magnitude_nm_per_kg"]  # trained > naive
     assert res["best"]["params_now"]["end_pct"] == pytest.approx(res["best"]["params"]["end_pct"])
+
+
+def test_simulated_drift_law_and_prior_are_opt_in_on_a_person():
+    from hipexo.commands.optimize import adaptation_defaults
+
+    assert adaptation_defaults(None, None, None) == ("drift", "on")
+    assert adaptation_defaults("sim", None, None) == ("drift", "on")
+    assert adaptation_defaults("udp://10.0.0.2:9000", None, None) == ("remeasure", "off")
+    assert adaptation_defaults("udp://10.0.0.2:9000", "drift", "on") == ("drift", "on")

@@ -66,6 +66,7 @@ def test_live_over_the_udp_bridge_against_hipexo_emulate(tmp_path, capsys):
         cfg = tmp_path / "bridge.toml"
         cfg.write_text("[controller]\nload_cell_stale_s = 0.05\n")
         code = main(["optimize", "--device", f"udp://127.0.0.1:{port}", "--breaths", "twin", *ARGS,
+                     "--adaptation", "drift", "--prior", "on",
                      "--config", str(cfg), "--out", str(tmp_path / "out")])
         out = capsys.readouterr()
         assert code == 0, out.err

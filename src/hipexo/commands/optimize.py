@@ -66,9 +66,9 @@ def optimize(
     bout_s: float = typer.Option(D.OPTIMIZE_BOUT_S, "--bout-s", help="Bout length, s (adaptive: the first)."),
     bout_policy: str = typer.Option("fixed", "--bout-policy", help="fixed or adaptive."),
     baseline_s: float = typer.Option(D.OPTIMIZE_BASELINE_S, "--baseline-s", help="Power-Off baseline bout, s."),
-    adaptation: str = typer.Option("drift", "--adaptation", help="drift (re-measure + the drift model of the magnitude optimum), remeasure or none (a list with --cohort)."),
+    adaptation: str = typer.Option(None, "--adaptation", help="drift (re-measure + the drift model of the magnitude optimum), remeasure or none (a list with --cohort) [drift; remeasure over udp://]."),
     assisted_before_min: float = typer.Option(0.0, "--assisted-before-min", help="Drift model: the wearer's assisted walking before this session, min."),
-    prior: str = typer.Option("on", "--prior", help="on: CMA-ES and BO start from the population prior; off (a list with --cohort)."),
+    prior: str = typer.Option(None, "--prior", help="on: CMA-ES and BO start from the population prior; off (a list with --cohort) [on; off over udp://]."),
     resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
     device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
     bind: str = typer.Option(None, "--bind", help="Live: local address for a non-loopback device."),
@@ -99,6 +99,7 @@ def optimize(
     policy = BoutPolicy(bout_policy, bout_s)
     from hipexo.optimize.loop import ADAPTATION
 
+    adaptation, prior = adaptation_defaults(device, adaptation, prior)
     adaptations = [a.strip() for a in adaptation.split(",") if a.strip()]
     priors = [v.strip() for v in prior.split(",") if v.strip()]
     for a in adaptations:
@@ -155,6 +156,22 @@ def optimize(
     else:
         result = _virtual(settings, folder, rows)
     emit(result, as_json, f"hipexo optimize ({SIMULATED_LABEL})" if result["simulated"] else "hipexo optimize")
+
+
+def adaptation_defaults(device: str | None, adaptation: str | None,
+                        prior: str | None) -> tuple[str, str]:
+    """`--adaptation` and `--prior` when not given: drift and on for a virtual participant or
+    `--device sim`, remeasure and off over `udp://` (a person).
+
+    The drift law's naive fraction and the population prior come from the virtual participant
+    model (SIMULATED), so on a person they steer the session only when asked for.
+    """
+    hardware = device is not None and device != "sim"
+    if adaptation is None:
+        adaptation = "remeasure" if hardware else "drift"
+    if prior is None:
+        prior = "off" if hardware else "on"
+    return adaptation, prior
 
 
 def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
