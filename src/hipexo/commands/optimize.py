@@ -66,7 +66,9 @@ def optimize(
     bout_s: float = typer.Option(D.OPTIMIZE_BOUT_S, "--bout-s", help="Bout length, s (adaptive: the first)."),
     bout_policy: str = typer.Option("fixed", "--bout-policy", help="fixed or adaptive."),
     baseline_s: float = typer.Option(D.OPTIMIZE_BASELINE_S, "--baseline-s", help="Power-Off baseline bout, s."),
-    adaptation: str = typer.Option("remeasure", "--adaptation", help="remeasure (the incumbent, and BO models drift) or none."),
+    adaptation: str = typer.Option(None, "--adaptation", help="drift (re-measure + the drift model of the magnitude optimum), remeasure or none (a list with --cohort) [drift; remeasure over udp://]."),
+    assisted_before_min: float = typer.Option(0.0, "--assisted-before-min", help="Drift model: the wearer's assisted walking before this session, min."),
+    prior: str = typer.Option(None, "--prior", help="on: CMA-ES and BO start from the population prior; off (a list with --cohort) [on; off over udp://]."),
     resume: Path = typer.Option(None, "--resume", help="Continue the session in this folder."),
     device: str = typer.Option(None, "--device", help="Live: sim or udp://HOST:PORT."),
     bind: str = typer.Option(None, "--bind", help="Live: local address for a non-loopback device."),
@@ -76,6 +78,7 @@ def optimize(
     rest: float = typer.Option(None, "--rest-w-per-kg", help="Live, file: standing rest, W/kg [1.4]."),
     console_on: bool = typer.Option(False, "--console", help="Live: serve the console page with the optimiser's progress (prints its address)."),
     console_port: int = typer.Option(None, "--console-port", help="Live: console port [8770; 0 = any free]."),
+    config: Path = typer.Option(None, "--config", help="Live: TOML/JSON file with a controller table (as hipexo run)."),
     cohort: int = typer.Option(None, "--cohort", help="Benchmark: number of virtual participants."),
     seeds: int = typer.Option(1, "--seeds", help="Benchmark: seeds per participant."),
     workers: int = typer.Option(D.STUDY_WORKERS, "--workers", help="Benchmark: local processes."),
@@ -94,10 +97,25 @@ def optimize(
     if not 1.0 <= budget_min <= 24 * 60:
         raise InputError(f"--budget-min must be 1-1440, got {budget_min:g}")
     policy = BoutPolicy(bout_policy, bout_s)
+    from hipexo.optimize.loop import ADAPTATION
+
+    adaptation, prior = adaptation_defaults(device, adaptation, prior)
+    adaptations = [a.strip() for a in adaptation.split(",") if a.strip()]
+    priors = [v.strip() for v in prior.split(",") if v.strip()]
+    for a in adaptations:
+        if a not in ADAPTATION:
+            raise InputError(f"unknown --adaptation {a!r}; choose drift, remeasure or none")
+    for v in priors:
+        if v not in ("on", "off"):
+            raise InputError(f"--prior must be on or off, not {v!r}")
+    if not 0.0 <= assisted_before_min <= 1e5:
+        raise InputError(f"--assisted-before-min must be 0-100000, got {assisted_before_min:g}")
+    if cohort is None and (len(adaptations) != 1 or len(priors) != 1):
+        raise InputError("--adaptation and --prior take one value outside --cohort")
     fixed = {"onset_pct": onset, "peak_pct": peak, "end_pct": end_timing, "magnitude_nm_per_kg": magnitude}
     if cohort is not None:
-        return _benchmark(cohort, seeds, names, params, budget_min, policy, adaptation, workers,
-                          scheduler, out, as_json)
+        return _benchmark(cohort, seeds, names, params, budget_min, policy, adaptations, workers,
+                          scheduler, out, as_json, priors=tuple(v == "on" for v in priors))
     if len(names) != 1:
         raise InputError("--optimizer takes one name outside --cohort")
     folder = out_dir("optimize", resume if resume is not None else out)
@@ -105,10 +123,18 @@ def optimize(
         "participant": participant, "seed": seed, "cohort_seed": cohort_seed, "optimizer": names[0],
         "params": params, "bounds": bounds, "fixed": fixed, "mag_max": mag_max, "mass": mass,
         "budget_s": budget_min * 60.0, "bout_s": bout_s, "bout_policy": bout_policy,
-        "baseline_s": baseline_s, "adaptation": adaptation, "device": device, "bind": bind, "breaths": breaths,
+        "baseline_s": baseline_s, "adaptation": adaptation, "prior": prior,
+        "assisted_before_s": 60.0 * assisted_before_min, "device": device, "bind": bind, "breaths": breaths,
         "gas_offset_s": gas_offset_s, "gas_timeout_s": gas_timeout_s, "rest_w_per_kg": rest,
         "console": console_on, "console_port": console_port,
+        "config_file": None if config is None else str(config), "file_config": None,
     }
+    if config is not None:
+        if device is None:
+            raise InputError("--config needs a live session (--device sim|udp://HOST:PORT)")
+        from hipexo.config.files import read_config_file
+
+        settings["file_config"] = read_config_file(config)
     if (console_on or console_port is not None) and device is None and resume is None:
         raise InputError("--console needs a live session (--device sim|udp://HOST:PORT)")
     if console_port is not None and not console_on:
@@ -132,11 +158,28 @@ def optimize(
     emit(result, as_json, f"hipexo optimize ({SIMULATED_LABEL})" if result["simulated"] else "hipexo optimize")
 
 
+def adaptation_defaults(device: str | None, adaptation: str | None,
+                        prior: str | None) -> tuple[str, str]:
+    """`--adaptation` and `--prior` when not given: drift and on for a virtual participant or
+    `--device sim`, remeasure and off over `udp://` (a person).
+
+    The drift law's naive fraction and the population prior come from the virtual participant
+    model (SIMULATED), so on a person they steer the session only when asked for.
+    """
+    hardware = device is not None and device != "sim"
+    if adaptation is None:
+        adaptation = "remeasure" if hardware else "drift"
+    if prior is None:
+        prior = "off" if hardware else "on"
+    return adaptation, prior
+
+
 def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
     from threadpoolctl import threadpool_limits
 
     from hipexo.optimize import make_optimizer, store
     from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.drift import DriftModel
     from hipexo.optimize.loop import LoopConfig, run_session
     from hipexo.optimize.report import convergence_figure, session_summary
     from hipexo.optimize.space import device_ceiling_nm_per_kg
@@ -151,8 +194,9 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
                          f"{device_ceiling_nm_per_kg(p.base.body_mass_kg):.3g} Nm/kg")
     space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
     cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
-    opt = make_optimizer(s["optimizer"], space, s["seed"])
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
+                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
+    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
     if s["optimizer"] == "bo" and s["adaptation"] == "none":
         opt.drift = False
     source = VirtualSource(p, s["seed"])
@@ -176,8 +220,8 @@ def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
     return summary
 
 
-def _benchmark(n, seeds, names, params, budget_min, policy, adaptation, workers, scheduler, out,
-               as_json) -> None:
+def _benchmark(n, seeds, names, params, budget_min, policy, adaptations, workers, scheduler, out,
+               as_json, priors=(True,)) -> None:
     import pandas as pd
 
     from hipexo.optimize.benchmark import run_benchmark, tasks_for
@@ -187,10 +231,9 @@ def _benchmark(n, seeds, names, params, budget_min, policy, adaptation, workers,
     if not 1 <= n <= 200 or not 1 <= seeds <= 100:
         raise InputError("--cohort must be 1-200 and --seeds 1-100")
     parse_params(params)
-    adaptations = tuple(a.strip() for a in adaptation.split(","))
     folder = out_dir("optimize", out)
     tasks = tasks_for(n, seeds, names, budget_min * 60.0, bout_s=policy.bout_s, policy=policy.kind,
-                      adaptations=adaptations, params=tuple(p.strip() for p in params.split(",")))
+                      adaptations=tuple(adaptations), priors=priors, params=tuple(p.strip() for p in params.split(",")))
     result = run_benchmark(tasks, workers=workers, scheduler=scheduler)
     runs = pd.DataFrame([{k: v for k, v in r.items() if k != "trajectory"} for r in result["runs"]])
     (folder / "benchmark_runs.csv").write_text(f"# {SIMULATED_LABEL}\n" + runs.to_csv(index=False))

@@ -205,6 +205,7 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     from hipexo.commands.optimize import _participant, _space
     from hipexo.optimize import make_optimizer, store
     from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.drift import DriftModel
     from hipexo.optimize.loop import LoopConfig, run_session
     from hipexo.optimize.report import convergence_figure, session_summary
     from hipexo.optimize.space import device_ceiling_nm_per_kg
@@ -231,14 +232,19 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
         ceiling = s["mag_max"]
     space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
     cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"])
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
+                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
     if kind == "twin":
         breaths = TwinBreaths(participant, s["seed"], folder)
     else:
         breaths = FileBreaths(Path(kind), s["gas_offset_s"], s["gas_timeout_s"], mass,
                               s["rest_w_per_kg"] or D.REST_METABOLIC_W_PER_KG)
-    opt = make_optimizer(s["optimizer"], space, s["seed"])
-    cc, tc = build_configs({}, {"mass": mass, "magnitude": 0.0}, "flags")  # opens at Power-Off
+    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
+    if s["optimizer"] == "bo" and s["adaptation"] == "none":
+        opt.drift = False
+    # opens at Power-Off; a --config file's controller (and twin) tables as in `hipexo run`
+    cc, tc = build_configs(s.get("file_config") or {}, {"mass": mass, "magnitude": 0.0},
+                           s.get("config_file") or "flags")
     spec = SessionSpec(device=device, duration_s=None, controller=cc,
                        twin=tc if device == "sim" else None, seed=s["seed"], rt_priority=50,
                        bind=s.get("bind"))
