@@ -15,8 +15,9 @@ C = (2^(1/n_pass) - 1)^(1/(2 order)). It is off by default, as in OpenSim.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
-from scipy import signal
 
 from hipexo.config.defaults import GRF_CUTOFF_HZ, GRF_FILTER_ORDER
 from hipexo.errors import InputError
@@ -59,9 +60,22 @@ def lowpass(
     if not 0 < cutoff_hz < fs_hz / 2:
         raise InputError(f"cutoff {cutoff_hz:g} Hz must lie between 0 and half the sample rate ({fs_hz / 2:g} Hz)")
     fc = design_cutoff_hz(cutoff_hz, fs_hz, order, correct_two_pass)
-    sos = signal.butter(order, fc, btype="low", fs=fs_hz, output="sos")
+    sos = _butter_sos(order, fc, float(fs_hz)).copy()  # scipy wants it writable
     n = x.shape[axis]
     padlen = min(3 * (2 * len(sos) + 1) * 10, n - 1)  # odd extension; longer than scipy's default
     if n < 2 * len(sos) + 2:
         raise InputError(f"signal too short to filter ({n} samples)")
-    return signal.sosfiltfilt(sos, x, axis=axis, padlen=padlen)
+    from scipy.signal import sosfiltfilt
+
+    return sosfiltfilt(sos, x, axis=axis, padlen=padlen)
+
+
+@lru_cache(maxsize=32)
+def _butter_sos(order: int, cutoff_hz: float, fs_hz: float) -> np.ndarray:
+    """Second-order sections of the low-pass Butterworth (designed once per setting; the
+    design is deterministic, so a cached one is the same array). Read-only: shared by the cache."""
+    from scipy.signal import butter
+
+    sos = butter(order, cutoff_hz, btype="low", fs=fs_hz, output="sos")
+    sos.setflags(write=False)
+    return sos

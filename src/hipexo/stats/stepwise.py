@@ -99,18 +99,28 @@ def backward_eliminate(
     ('A',)
     """
     protect = TIMING_HIERARCHY if hierarchy is None else hierarchy
+    fits: dict[tuple[tuple[str, ...], bool], MixedFit] = {}
+
+    def fit(model_terms: tuple[str, ...], reml: bool) -> MixedFit:
+        # A step's reduced fit is the next step's full fit (same data, terms and criterion,
+        # and fit_mixed is deterministic): fitted once, the very same numbers.
+        key = (model_terms, reml)
+        if key not in fits:
+            fits[key] = fit_mixed(data, model_terms, response=response, group=group, reml=reml)
+        return fits[key]
+
     current = tuple(terms)
     steps: list[EliminationStep] = []
     dropped: list[str] = []
     step = 0
     while len(current) > 1:
         step += 1
-        full = fit_mixed(data, current, response=response, group=group, reml=False)
+        full = fit(current, False)
         tests = []
         candidates = [t for t in current if protect.get(t) not in current]
         for term in candidates:
             reduced_terms = tuple(t for t in current if t != term)
-            reduced = fit_mixed(data, reduced_terms, response=response, group=group, reml=False)
+            reduced = fit(reduced_terms, False)
             lr, p = lr_test(full, reduced)
             tests.append((term, lr, p))
         worst = max(tests, key=lambda item: item[2])
@@ -121,5 +131,5 @@ def backward_eliminate(
             break
         dropped.append(worst[0])
         current = tuple(t for t in current if t != worst[0])
-    final = fit_mixed(data, current, response=response, group=group, reml=True)
+    final = fit(current, True)
     return StepwiseResult(final=final, steps=steps, dropped=dropped)

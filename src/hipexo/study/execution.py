@@ -45,8 +45,13 @@ class StudyInterrupted(KeyboardInterrupt):
         self.done, self.total = done, total
 
 
-def run_tasks(fn, tasks: list[dict], opts: StudyOptions, label: str) -> list[dict]:
+def run_tasks(fn, tasks: list[dict], opts: StudyOptions, label: str,
+              while_running=None) -> list[dict]:
     """Run `fn(task)` for every task on the pool or the Dask cluster with a progress bar.
+
+    `while_running()`, when given, is called once in this process after the work has started
+    (the pool's workers forked, the tasks submitted): the driver's own preparation for what
+    follows then overlaps with the trials instead of following them.
 
     Ctrl-C: queued trials are cancelled and running ones stopped at once (their workers are
     terminated; a trial's cache file is written last, atomically, so a stopped trial is simply
@@ -92,6 +97,8 @@ def run_tasks(fn, tasks: list[dict], opts: StudyOptions, label: str) -> list[dic
                 TimeElapsedColumn(), console=console, disable=not show))
             job = bar.add_task(label, total=len(tasks))
             try:
+                if while_running is not None and (opts.scheduler or opts.workers > 1):
+                    while_running()
                 for res in items:
                     results.append(res)
                     bar.advance(job)

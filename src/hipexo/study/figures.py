@@ -266,21 +266,35 @@ def fig6_biomechanics(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, 
     return fig, "fig6_biomechanics"
 
 
-def make_figures(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, models: dict,
-                 simulated: bool) -> list[Path]:
-    """Write the three figures; returns the PNG and SVG paths."""
+FIGURES = ("fig3_profiles", "fig5_metabolic", "fig6_biomechanics")
+
+
+def make_figure(job: tuple) -> list[Path]:
+    """One figure (a name of `FIGURES`) as PNG and SVG; job = (name, folder, trials, curves,
+    models, simulated). Rendered with the Agg backend; the figure is closed after saving."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    name, folder, trials, curves, models, simulated = job
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    paths: list[Path] = []
-    for make in (lambda: fig3_profiles(folder, trials, curves, simulated),
-                 lambda: fig5_metabolic(folder, trials, models["metabolic"], simulated),
-                 lambda: fig6_biomechanics(folder, trials, curves, models, simulated)):
-        fig, name = make()
-        paths += _save(fig, folder, name)
+    if name == "fig3_profiles":
+        fig, _ = fig3_profiles(folder, trials, curves, simulated)
+    elif name == "fig5_metabolic":
+        fig, _ = fig5_metabolic(folder, trials, models["metabolic"], simulated)
+    else:
+        fig, _ = fig6_biomechanics(folder, trials, curves, models, simulated)
+    try:
+        return _save(fig, folder, name)
+    finally:
         plt.close(fig)
-    return paths
+
+
+def make_figures(folder: Path, trials: pd.DataFrame, curves: pd.DataFrame, models: dict,
+                 simulated: bool, map_fn=None) -> list[Path]:
+    """Write the three figures (`map_fn`: an ordered map, a process pool's, over them);
+    returns the PNG and SVG paths."""
+    jobs = [(name, folder, trials, curves, models, simulated) for name in FIGURES]
+    return [p for paths in (map_fn or map)(make_figure, jobs) for p in paths]

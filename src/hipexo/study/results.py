@@ -126,20 +126,36 @@ def write_mat(path: Path, tables: dict[str, pd.DataFrame], models: dict, simulat
 
 
 def finish_study(out: Path, data: StudyData, meta: pd.DataFrame, biomech: dict, opts, timing,
-                 truth: dict | None) -> dict:
-    """Statistics, tables, figures and report of a study whose trials are analysed."""
-    from hipexo.study.figures import make_figures
+                 truth: dict | None, pool=None) -> dict:
+    """Statistics, tables, figures and report of a study whose trials are analysed.
+
+    pool (`hipexo.study.tail.TailPool`): the mixed models (one task per variable) and the
+    figures (one task each) run on it while this process writes the tables.
+    """
+    from hipexo.study.figures import FIGURES, make_figure
     from hipexo.study.report import write_report
 
     t0 = time.perf_counter()
     trials = trials_table(data, meta, biomech)
+    curves = curves_table(biomech)
+    fig_job = lambda name, models: (name, out / "figures", trials, curves, models,  # noqa: E731
+                                    data.simulated)
+    # the models first (two figures need them), then fig3 (the curves only), while this
+    # process summarises and tests
+    jobs = S.model_jobs(trials, opts.predictors, opts.elimination)
+    fits = pool.map_async(S.eliminate, jobs) if pool is not None else None
+    figs = {"fig3_profiles": pool.submit(make_figure, fig_job("fig3_profiles", {}))} \
+        if pool is not None else {}
     summary = S.summaries(trials)
-    models = S.fit_models(trials, opts.predictors, opts.elimination)
     tests = S.all_paired_tests(trials)
     best = S.best_condition(trials, tests)
-    curves = curves_table(biomech)
+    fits = fits.get() if fits is not None else [S.eliminate(j) for j in jobs]
+    models = S.collect_models(fits, opts.predictors, opts.elimination)
     timing.add("statistics", time.perf_counter() - t0)
     t0 = time.perf_counter()
+    for name in FIGURES:
+        if pool is not None and name not in figs:
+            figs[name] = pool.submit(make_figure, fig_job(name, models))
     files = []
     files += _write_table(trials, out, "trials")
     files += _write_table(summary, out, "conditions")
@@ -159,7 +175,8 @@ def finish_study(out: Path, data: StudyData, meta: pd.DataFrame, biomech: dict, 
     files.append("results.mat")
     timing.add("tables", time.perf_counter() - t0)
     t0 = time.perf_counter()
-    figures = make_figures(out / "figures", trials, curves, models, data.simulated)
+    figures = [p for name in FIGURES for p in (
+        figs[name].get() if name in figs else make_figure(fig_job(name, models)))]
     timing.add("figures", time.perf_counter() - t0)
     result = {
         "participants": int(trials.participant.nunique()),

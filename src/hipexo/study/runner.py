@@ -203,8 +203,10 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     timing.trials_run += len(todo)
     t0 = time.perf_counter()
     label = "trials (twin + biomechanics)" if cohort else "trials (biomechanics)"
+    from hipexo.study.tail import preload
+
     try:
-        finished = run_tasks(trial_task, todo, opts, label)
+        finished = run_tasks(trial_task, todo, opts, label, while_running=preload)
     except StudyInterrupted as exc:
         # count what is on disk: a worker may have saved a trial the parent had not yet seen
         saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
@@ -222,19 +224,29 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     return done
 
 
-def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str, seed: int,
-                          time_scale: float = 1.0) -> dict:
-    """Session breath files of every participant from the finished trials' trial.json."""
+def _participant_breaths(job: tuple) -> dict:
+    """One participant's breath files (a tail-pool task); {(participant, condition): W/kg}."""
     from hipexo.study.virtual import session_breaths
 
+    root, p, sched, model, seed, time_scale = job
+    trials = sched[(sched.phase == "block") & sched.measured]
+    infos = {c: L.read_json(L.trial_dir(root, p.participant, c) / L.TRIAL_FILE)
+             for c in trials.condition}
+    levels = session_breaths(root, p, sched, infos, model, seed, time_scale)
+    return {(p.participant, c): level for c, level in levels.items()}
+
+
+def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str, seed: int,
+                          time_scale: float = 1.0, pool=None) -> dict:
+    """Session breath files of every participant from the finished trials' trial.json; one
+    participant per task on `pool` (`hipexo.study.tail.TailPool`) when given."""
+    jobs = [(root, p, schedule[schedule.participant == p.participant].sort_values("order"),
+             model, seed, time_scale) for p in cohort]
+    parts = pool.map(_participant_breaths, jobs) if pool is not None else \
+        [_participant_breaths(j) for j in jobs]
     truth = {}
-    for p in cohort:
-        sched = schedule[schedule.participant == p.participant].sort_values("order")
-        trials = sched[(sched.phase == "block") & sched.measured]
-        infos = {c: L.read_json(L.trial_dir(root, p.participant, c) / L.TRIAL_FILE)
-                 for c in trials.condition}
-        for c, level in session_breaths(root, p, sched, infos, model, seed, time_scale).items():
-            truth[(p.participant, c)] = level
+    for part in parts:
+        truth.update(part)
     return truth
 
 
@@ -264,8 +276,6 @@ def metabolics(data: L.StudyData) -> pd.DataFrame:
 
 def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> dict:
     """The whole study into `out`; returns the summary dict of `hipexo study --json`."""
-    from hipexo.study.results import finish_study
-
     t_start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -275,7 +285,23 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
         raise InputError(f"--elimination must be hierarchical or plain, not {opts.elimination!r}")
     if not opts.time_scale > 0:
         raise InputError(f"--time-scale must be > 0, got {opts.time_scale}")
+    from hipexo.study.tail import TailPool
+
     timing = Timing()
+    with TailPool(opts.workers) as pool:  # forked when first used, after the trials
+        summary = _run(out, opts, data_dir, timing, pool)
+    timing.add("total", time.perf_counter() - t_start)
+    summary["timing"] = {"stages_s": timing.stages_s, "trials_run": timing.trials_run,
+                         "trials_cached": timing.trials_cached, "worker_s": timing.worker_s,
+                         "workers": opts.workers if not opts.scheduler else "dask",
+                         "cpu_count": os.cpu_count()}
+    L.write_json_atomic(out / "results.json", summary)
+    return summary
+
+
+def _run(out: Path, opts: StudyOptions, data_dir: Path | None, timing: Timing, pool) -> dict:
+    from hipexo.study.results import finish_study
+
     truth = None
     t0 = time.perf_counter()
     if data_dir is None:
@@ -286,7 +312,7 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
         biomech = run_trials(root, out, schedule, participants, info, opts, timing, cohort)
         t0 = time.perf_counter()
         truth = write_virtual_breaths(root, cohort, schedule, opts.model, opts.seed,
-                                      opts.time_scale)
+                                      opts.time_scale, pool)
         timing.add("breaths", time.perf_counter() - t0)
         data = L.open_study(root)
     else:
@@ -302,11 +328,4 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
     t0 = time.perf_counter()
     meta = metabolics(data)
     timing.add("metabolics", time.perf_counter() - t0)
-    summary = finish_study(out, data, meta, biomech, opts, timing, truth)
-    timing.add("total", time.perf_counter() - t_start)
-    summary["timing"] = {"stages_s": timing.stages_s, "trials_run": timing.trials_run,
-                         "trials_cached": timing.trials_cached, "worker_s": timing.worker_s,
-                         "workers": opts.workers if not opts.scheduler else "dask",
-                         "cpu_count": os.cpu_count()}
-    L.write_json_atomic(out / "results.json", summary)
-    return summary
+    return finish_study(out, data, meta, biomech, opts, timing, truth, pool)

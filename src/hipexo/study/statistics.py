@@ -65,6 +65,32 @@ def model_table(trials: pd.DataFrame, predictors: str = "desired") -> pd.DataFra
     return powered
 
 
+def eliminate(job: tuple) -> dict:
+    """One variable's backward elimination, job = (data, hierarchy) of `model_jobs`."""
+    d, hierarchy = job
+    return backward_eliminate(d, hierarchy=hierarchy).as_dict()
+
+
+def model_jobs(trials: pd.DataFrame, predictors: str = "desired",
+               elimination: str = "hierarchical") -> list[tuple]:
+    """The (data, hierarchy) of every modelled variable, in `MODELLED` order (independent)."""
+    hierarchy = {} if elimination == "plain" else None
+    table = model_table(trials, predictors)
+    jobs = []
+    for column in MODELLED:
+        d = table[["participant", "Mag", "Tim", column]].rename(columns={column: "y"})
+        d = d[np.isfinite(d.y) & np.isfinite(d.Mag) & np.isfinite(d.Tim)]
+        jobs.append((d, hierarchy))
+    return jobs
+
+
+def collect_models(fits: list[dict], predictors: str, elimination: str) -> dict[str, dict]:
+    """The `eliminate` results of `model_jobs` keyed by the variables' short names."""
+    return {name: {**fit, "variable": column, "unit": unit, "predictors": predictors,
+                   "elimination_rule": elimination}
+            for (column, (name, unit)), fit in zip(MODELLED.items(), fits, strict=True)}
+
+
 def fit_models(trials: pd.DataFrame, predictors: str = "desired",
                elimination: str = "hierarchical") -> dict[str, dict]:
     """Backward-eliminated REML models of every modelled variable, keyed by short name.
@@ -72,16 +98,8 @@ def fit_models(trials: pd.DataFrame, predictors: str = "desired",
     elimination: "hierarchical" (Mag:Tim kept while Mag:Tim2 is in, `hipexo.stats.stepwise`)
     or "plain" (every term a candidate at every step).
     """
-    hierarchy = {} if elimination == "plain" else None
-    table = model_table(trials, predictors)
-    models = {}
-    for column, (name, unit) in MODELLED.items():
-        d = table[["participant", "Mag", "Tim", column]].rename(columns={column: "y"})
-        d = d[np.isfinite(d.y) & np.isfinite(d.Mag) & np.isfinite(d.Tim)]
-        res = backward_eliminate(d, hierarchy=hierarchy)
-        models[name] = {**res.as_dict(), "variable": column, "unit": unit,
-                        "predictors": predictors, "elimination_rule": elimination}
-    return models
+    fits = [eliminate(j) for j in model_jobs(trials, predictors, elimination)]
+    return collect_models(fits, predictors, elimination)
 
 
 def summaries(trials: pd.DataFrame) -> pd.DataFrame:
