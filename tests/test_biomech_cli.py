@@ -71,7 +71,7 @@ def test_mot_external_loads_moments_and_exo_force(tmp_path, capsys):
     code, out, err = _run(["biomech", "--grf", str(grf), "--external-loads", str(loads), "--moments", str(moments),
                            "--exo-force", str(exo), "--belt-speed", str(g.V0), "--cutoff", "100",
                            "--exo-mass", "0",  # the synthetic walker's plates carry no exo mass
-                           "--json", "--out", str(tmp_path / "out")], capsys)
+                           "--plot", "--json", "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
     res = json.loads(out)
     for key in ("strides", "heel_strikes_s", "outlier_strides", "stride_time_s", "hip_bio_moment_mean_nm_per_kg",
@@ -109,6 +109,8 @@ def test_simulated_log_and_c3d(tmp_path, capsys):
     assert res["grf_components"] == "vertical" and res["mass_kg"] == 65
     assert res["system_mass_from_grf_kg"] == pytest.approx(g.M, rel=1e-3)
     assert "data" in (tmp_path / "a" / "strides.csv").read_text().splitlines()[0]
+    # no figure unless asked (--plot): matplotlib's import would double a short run
+    assert res["plot"] is None and not (tmp_path / "a" / "stride_curves.png").exists()
     # The same forces as force on two plates in a z-up lab.
     basis = np.column_stack([[1, 0, 0], [0, 0, 1], [0, -1, 0]])
     analogs = np.zeros((len(T_S), 12))

@@ -75,9 +75,20 @@ def _plot(result, path: Path, title: str, kind: str = "biological") -> Path:
     return path
 
 
+def _csv_cell(v) -> str:
+    """A cell as pandas' to_csv(float_format="%.6g") writes it (NaN empty), without pandas'
+    ~0.4 s import for a short trial."""
+    if isinstance(v, bool | str):
+        return str(v)
+    if isinstance(v, float):
+        return "" if v != v else f"{v:.6g}"
+    return str(v)
+
+
 def _write_csv(result, path: Path, simulated: bool, kind: str = "biological") -> Path:
+    import csv
+
     import numpy as np
-    import pandas as pd
 
     from hipexo.analysis.moments import mean_positive
 
@@ -102,7 +113,11 @@ def _write_csv(result, path: Path, simulated: bool, kind: str = "biological") ->
             if simulated:
                 row["data"] = "simulated"
             rows.append(row)
-    pd.DataFrame(rows).to_csv(path, index=False, float_format="%.6g")
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    with path.open("w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(columns)
+        w.writerows([_csv_cell(row.get(c, float("nan"))) for c in columns] for row in rows)
     return path
 
 
@@ -144,6 +159,8 @@ def biomech(
     cutoff: float = typer.Option(6.0, "--cutoff", callback=F.CUTOFF, help="GRF low-pass cutoff, Hz (zero-lag Butterworth; 0 = no filter)."),
     up_axis: str = typer.Option("z", "--up-axis", help="C3D lab vertical axis (x, y, z, -x ...)."),
     forward_axis: str = typer.Option("x", "--forward-axis", help="C3D lab walking direction."),
+    plot: bool = typer.Option(
+        False, "--plot", help="Also draw stride_curves.png (matplotlib; ~0.5 s more start-up)."),
     out: Path | None = OUT_OPTION,
     as_json: bool = JSON_OPTION,
 ) -> None:
@@ -242,7 +259,7 @@ def biomech(
         "exo_force_source": exo_source if moment_series else None,
         "simulated": trial.simulated,
         "notes": notes,
-        "plot": _plot(result, folder / "stride_curves.png", title, kind),
+        "plot": _plot(result, folder / "stride_curves.png", title, kind) if plot else None,
         "strides_csv": _write_csv(result, folder / "strides.csv", trial.simulated, kind),
     })
     if trial.simulated:

@@ -95,8 +95,6 @@ def _header_int(header: dict[str, str], keys: tuple[str, ...], path: Path) -> in
 
 def read_table(path: Path | str) -> Table:
     """Read an OpenSim .mot/.sto file. Raises `InputError` (one line) when it is malformed."""
-    import pandas as pd
-
     path = input_file(path, "OpenSim table", MAX_TEXT_FILE_BYTES)
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
@@ -134,14 +132,12 @@ def read_table(path: Path | str) -> Table:
         r = int(bad[0])
         raise InputError(f"{path}: data row {r + 1} has {counts[r]} values, expected {len(columns)}")
     try:
-        frame = pd.read_csv(
-            io.StringIO("\n".join(rows)), sep=r"\s+", header=None, names=range(len(columns)),
-            engine="c", dtype=float, index_col=False,
-        )
-    except (ValueError, pd.errors.ParserError) as exc:
+        # numpy's C text parser (correctly rounded, so 17-digit text reads back bit for bit);
+        # pandas costs ~0.4 s of import for a short trial's `hipexo biomech`
+        data = np.loadtxt(io.StringIO("\n".join(rows)), dtype=float, ndmin=2, comments=None)
+    except ValueError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(f"{path}: malformed data rows ({msg})") from None
-    data = frame.to_numpy(dtype=float)
     n_rows = _header_int(header, _ROW_KEYS, path)
     if n_rows is not None and n_rows != data.shape[0]:
         raise InputError(f"{path}: header says {n_rows} rows but the file has {data.shape[0]}")
