@@ -16,8 +16,10 @@ Compact logs (format_version 2, the virtual study's recordings): a signal may be
 integer counts of a resolution, with the dataset attribute ``scale`` (units per count), like a
 data-acquisition system's ADC counts (C3D analogs carry a SCALE the same way); its value is
 ``counts * scale`` (MATLAB: ``double(h5read(f, '/x')) * h5readatt(f, '/x', 'scale')``); with
-the attribute ``delta`` = 1 the dataset holds the counts' first differences (the first count
-itself first), which compress far better for smooth signals: ``cumsum(counts) * scale``.
+the attribute ``delta`` = 1 the dataset holds the counts' first differences, which compress far
+better for smooth signals: ``(first + cumsum(counts)) * scale``, ``first`` the attribute of that
+name (the first count; absent = 0: older logs store the first count as the first difference).
+Counts are int16 when they fit, else int32.
 Datasets may be gzip-compressed (any HDF5 reader decompresses them). `quantise` gives, in memory,
 exactly the float64 values `read_log` returns for such a signal.
 """
@@ -94,20 +96,28 @@ def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
     return counts.astype(np.int32)
 
 
+PROBE_VALUES = 2048  # values whose packed size decides delta coding (a few ms a trial)
+
+
 def _packed_size(a: np.ndarray) -> int:
-    """Size of the first 8192 values after HDF5's shuffle and gzip level 1 (an estimate)."""
+    """Size of the first `PROBE_VALUES` values after HDF5's shuffle and gzip level 1 (an
+    estimate; it only chooses the coding, the values stored are exact either way)."""
     import zlib
 
-    head = np.ascontiguousarray(a[:8192])
+    head = np.ascontiguousarray(a[:PROBE_VALUES])
     return len(zlib.compress(head.view(np.uint8).reshape(-1, a.itemsize).T.tobytes(), 1))
 
 
-def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool]:
-    """(stored, delta): the counts, or their first differences when those pack smaller."""
-    diffs = np.diff(counts, prepend=np.int32(0)).astype(np.int32)
-    if _packed_size(diffs) < _packed_size(counts):
-        return diffs, True
-    return counts, False
+def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool, int]:
+    """(stored, delta, first): the counts, or their first differences when those pack smaller
+    (then `first` is the first count and the stored first difference 0); int16 when they fit
+    (half the bytes for the compressor, the costly part of writing a trial)."""
+    first = int(counts[0]) if counts.size else 0
+    diffs = np.diff(counts, prepend=np.int32(first)).astype(np.int32)
+    stored, delta = (diffs, True) if _packed_size(diffs) < _packed_size(counts) else (counts, False)
+    if stored.size and np.abs(stored).max() < 2**15:
+        stored = stored.astype(np.int16)
+    return stored, delta, first if delta else 0
 
 
 def _dequantise(counts: np.ndarray, scale: float) -> np.ndarray:
@@ -133,7 +143,7 @@ def write_log(
 ) -> Path:
     """Write a complete log in one go (the twin's trials). Returns `path`.
 
-    scales : signal name -> resolution (units per count): stored as int32 counts (a compact
+    scales : signal name -> resolution (units per count): stored as integer counts (a compact
         log, see the module docstring); compress : gzip (level 1, shuffled) every dataset.
     """
     lengths = {len(np.asarray(v)) for v in signals.values()}
@@ -150,17 +160,20 @@ def write_log(
         for name, values in signals.items():
             arr = np.asarray(values)
             counts = _counts(arr, scales[name]) if name in scales else None
-            stored, delta = (arr, False) if counts is None else _encode(counts)
+            stored, delta, first = (arr, False, 0) if counts is None else _encode(counts)
             n = max(len(arr), 1)
             ds = f.create_dataset(
                 name, data=stored, maxshape=(None,),
                 chunks=(min(n, 65536 if compress else 8192),), **filters
             )
-            ds.attrs["description"] = signal_unit(name)
+            if description := signal_unit(name):
+                ds.attrs["description"] = description
             if counts is not None:
                 ds.attrs["scale"] = float(scales[name])
                 if delta:
                     ds.attrs["delta"] = np.uint8(1)
+                    if first:
+                        ds.attrs["first"] = np.int64(first)
     return path
 
 
@@ -169,7 +182,8 @@ def _values(ds: h5py.Dataset) -> np.ndarray:
     if "scale" in ds.attrs:
         counts = ds[()]
         if int(ds.attrs.get("delta", 0)):
-            counts = np.cumsum(counts, dtype=np.int64)  # exact: integers
+            # exact: integers (older logs hold the first count as the first difference)
+            counts = np.cumsum(counts, dtype=np.int64) + int(ds.attrs.get("first", 0))
         return _dequantise(counts, float(ds.attrs["scale"]))
     return ds[()]
 

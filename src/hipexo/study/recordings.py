@@ -71,6 +71,17 @@ def _q(x: np.ndarray, kind: str) -> np.ndarray:
     return quantise(x, RECORDING_RESOLUTION[kind])
 
 
+def _clock_scale(t: np.ndarray) -> dict[str, float]:
+    """{"t_s": sample interval} when the clock is exactly counts x that interval (the twin's
+    k x 1 ms), so it is stored as counts losslessly (~15x smaller, cheaper to write); else {}."""
+    from hipexo.io.logfile import quantise
+
+    if t.size < 2:
+        return {}
+    dt = float(np.round(np.median(np.diff(t)), 9))
+    return {"t_s": dt} if dt > 0 and np.array_equal(quantise(t, dt), t) else {}
+
+
 def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
                      moment_t_s: np.ndarray, hip_flexion_moment_nm: np.ndarray,
                      exo_signals: dict | None, formats: tuple[str, ...], *, simulated: bool,
@@ -97,12 +108,12 @@ def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
                 sig[f"{_AXES[axis]}_{leg}"] = force[leg][:, j]
             sig[f"cop_x_m_{leg}"], sig[f"cop_z_m_{leg}"] = cop[leg][:, 0], cop[leg][:, 2]
         scales = {k: RECORDING_RESOLUTION["cop_m" if k.startswith("cop") else "force_n"]
-                  for k in sig if k != "t_s"}
+                  for k in sig if k != "t_s"} | _clock_scale(t)
         write_log(folder / L.GRF_BINARY, sig, simulated=simulated, config=config, scales=scales, compress=True)
         msig = {"t_s": tm, **{f"{MOMENT_SIGNAL}_{leg}": mom[leg] for leg in LEGS}}
         write_log(folder / L.MOMENTS_BINARY, msig, simulated=simulated, config=config,
                   scales={k: RECORDING_RESOLUTION["torque_nm"] for k in msig
-                                       if k != "t_s"}, compress=True)
+                          if k != "t_s"} | _clock_scale(tm), compress=True)
     if "mot" in formats:
         L.write_grf(folder / L.GRF_FILE, t, force, cop, simulated=simulated)
     if "sto" in formats:
@@ -114,8 +125,8 @@ def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
                  and (kind := _exo_kind(k)) is not None and np.asarray(v).dtype.kind == "f"}
         stored = {k: (_q(v, kinds[k]) if k in kinds else v) for k, v in exo_signals.items()}
         write_log(folder / L.EXO_FILES[0], stored, simulated=simulated, config=config,
-                  scales={k: RECORDING_RESOLUTION[kind] for k, kind in kinds.items()},
-                  compress=True)
+                  scales={k: RECORDING_RESOLUTION[kind] for k, kind in kinds.items()}
+                  | _clock_scale(np.asarray(stored["t_s"], dtype=np.float64)), compress=True)
         te = np.asarray(stored["t_s"], dtype=np.float64)
         rec.exo_force = (te, {leg: stored[f"measured_force_n_{leg}"] for leg in LEGS})
         if all(f"actual_torque_nm_{leg}" in stored for leg in LEGS):
