@@ -10,6 +10,7 @@ beside it, since wall time depends on the other load of a shared machine.
 from __future__ import annotations
 
 import json
+import os
 import tempfile
 from pathlib import Path
 
@@ -33,7 +34,9 @@ def run() -> list[Result]:
     simulated_s = float(pd.to_numeric(walking["duration_s"]).sum())
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "study"
+        load_before = os.getloadavg()[0]
         r = run_default(out)
+        load_after = os.getloadavg()[0]
         assert r.returncode == 0
         size_mb = folder_mb(out)
         stages = json.loads(r.stdout)["timing"]["stages_s"]
@@ -43,6 +46,10 @@ def run() -> list[Result]:
                "simulated protocol time (s)", "< 15 s (floor 20 s)", r.wall_s < 20.0),
         Result("whole virtual study, user+sys CPU", r.cpu_s, "s", r.wall_s, "wall",
                f"stages s: {slow}", None),
+        # on a shared machine the wall time is not the idle one: CPU / cores is (an estimate,
+        # reached only with both cores busy all along)
+        Result("whole virtual study, idle-wall estimate CPU/2", r.cpu_s / 2.0, "s", None, "",
+               f"estimate; load average {load_before:.1f} before, {load_after:.1f} after", None),
         Result("whole virtual study, on disk", size_mb, "MB", None, "", "<= 100 MB",
                size_mb <= 100.0),
         Result("whole virtual study, peak memory (all processes)", r.peak_rss_mb, "MB", None, "",

@@ -119,3 +119,27 @@ def test_cli_cluster_survives_a_worker_killed_mid_study(reference_study, cli_clu
     assert s["timing"]["trials_run"] == N_TRIALS
     assert len(list(cache.glob("*.json"))) == N_TRIALS
     assert_same_tables(ref, out)
+
+
+def test_optimizer_cohort_benchmark_on_the_cli_cluster_equals_the_local_run(cli_cluster, tmp_path):
+    """`hipexo optimize --cohort ... --scheduler`: every run pickled to the `dask worker`
+    processes and back; its runs and summary equal the local process pool's."""
+    import pandas as pd
+
+    address, _ = cli_cluster
+    base = [str(BIN / "hipexo"), "optimize", "--cohort", "2", "--seeds", "1", "--optimizer",
+            "cma,random", "--budget-min", "6", "--json"]
+    local = subprocess.run(base + ["--out", str(tmp_path / "local")], capture_output=True,
+                           text=True, timeout=600)
+    dask = subprocess.run(base + ["--scheduler", address, "--out", str(tmp_path / "dask")],
+                          capture_output=True, text=True, timeout=600)
+    assert local.returncode == 0, local.stderr[-2000:]
+    assert dask.returncode == 0, dask.stderr[-2000:]
+    a, b = json.loads(local.stdout), json.loads(dask.stdout)
+    assert a["optimizers"] == b["optimizers"] and set(a["optimizers"]) == {"cma", "random"}
+    runs_a = pd.read_csv(tmp_path / "local" / "benchmark_runs.csv", comment="#")
+    runs_b = pd.read_csv(tmp_path / "dask" / "benchmark_runs.csv", comment="#")
+    assert len(runs_a) == 4
+    # every column but the runs' own wall time, exactly
+    pd.testing.assert_frame_equal(runs_a.drop(columns="wall_s"), runs_b.drop(columns="wall_s"),
+                                  check_exact=True)
