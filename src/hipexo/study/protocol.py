@@ -88,20 +88,24 @@ def powered_conditions() -> list[str]:
     return conditions_table().query("kind == 'powered'")["condition"].tolist()
 
 
-def _block_ok(block: list[str], conds: pd.DataFrame) -> bool:
-    c = conds.loc[block]
-    powered = c[c.kind == "powered"]
+def _block_ok(block: list[str], conds: dict[str, tuple]) -> bool:
+    """conds: condition -> (kind, magnitude, end timing) (plain tuples: this runs for every
+    rejected shuffle, thousands per participant)."""
+    powered = [conds[c] for c in block if conds[c][0] == "powered"]
+    timings = [t for _, _, t in powered]
     return (
-        powered.magnitude_nm_per_kg.nunique() == len(MAGNITUDE_LEVELS_NM_PER_KG)
-        and powered.end_timing_pct.is_unique
+        len({m for _, m, _ in powered}) == len(MAGNITUDE_LEVELS_NM_PER_KG)
+        and len(set(timings)) == len(timings)
         and not (POWER_OFF in block and NO_EXO in block)
     )
 
 
 def block_orders(rng: np.random.Generator, n_blocks: int = N_BLOCKS) -> list[list[str]]:
     """Random blocks obeying the rules above, drawn by rejection from uniform shuffles."""
-    conds = conditions_table().set_index("condition")
-    names = np.array(conds.index)
+    table = conditions_table()
+    conds = {r.condition: (r.kind, float(r.magnitude_nm_per_kg), float(r.end_timing_pct))
+             for r in table.itertuples()}
+    names = np.array(table.condition)
     if len(names) % n_blocks:
         raise InputError(f"{len(names)} conditions do not split into {n_blocks} equal blocks")
     size = len(names) // n_blocks
@@ -130,12 +134,12 @@ def participant_schedule(
     if not time_scale > 0:
         raise InputError(f"time scale must be > 0, got {time_scale}")
     rng = np.random.default_rng([int(seed), int(index), 0x5C4ED])
-    conds = conditions_table().set_index("condition")
+    conds = {r.condition: r for r in conditions_table().itertuples()}  # plain rows: fast lookups
     blocks = block_orders(rng)
     rows: list[dict] = []
 
     def add(phase, block, position, condition, duration_s, measured):
-        c = conds.loc[condition] if condition in conds.index else None
+        c = conds.get(condition)
         method = ""
         if measured:
             method = "mean" if duration_s >= 2.0 * STEADY_STATE_WINDOW_S * time_scale else "exp"
@@ -152,7 +156,7 @@ def participant_schedule(
         })
 
     add("standing_rest", 0, 0, REST, STANDING_REST_S * time_scale, True)
-    warm = list(conds.index)
+    warm = list(conds)
     for condition in warm:
         add("warm_up", 0, 0, condition, WARMUP_S / len(warm) * time_scale, False)
     for b, block in enumerate(blocks, start=1):
