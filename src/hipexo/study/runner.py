@@ -250,28 +250,44 @@ def write_virtual_breaths(root: Path, cohort, schedule: pd.DataFrame, model: str
     return truth
 
 
-def metabolics(data: L.StudyData) -> pd.DataFrame:
-    """Gross, rest and net metabolic power of every measured trial (one row each)."""
+def _participant_metabolics(job: tuple) -> list[dict]:
+    """Rows of `metabolics` for one participant (a tail-pool task)."""
+    data, pid, trials = job
+    r = data.rest(pid)
+    rest = metabolic_trial(data, pid, REST, r.steady_state_method or "mean",
+                           float(r.start_s), float(r.duration_s))
     rows = []
-    rest = {}
-    for pid in data.schedule.participant.unique():
-        r = data.rest(pid)
-        rest[pid] = metabolic_trial(data, pid, REST, r.steady_state_method or "mean",
-                                    float(r.start_s), float(r.duration_s))
-    for _, row in data.trials().iterrows():
-        m = metabolic_trial(data, row.participant, row.condition, row.steady_state_method,
+    mass = data.mass_kg(pid)
+    for row in trials.itertuples():
+        m = metabolic_trial(data, pid, row.condition, row.steady_state_method,
                             float(row.start_s), float(row.duration_s))
-        mass = data.mass_kg(row.participant)
         rows.append({
-            "participant": row.participant, "condition": row.condition,
-            "gross_w": m["gross_w"], "rest_w": rest[row.participant]["gross_w"],
+            "participant": pid, "condition": row.condition,
+            "gross_w": m["gross_w"], "rest_w": rest["gross_w"],
             "gross_w_per_kg": m["gross_w"] / mass,
-            "net_metabolic_w_per_kg": (m["gross_w"] - rest[row.participant]["gross_w"]) / mass,
+            "net_metabolic_w_per_kg": (m["gross_w"] - rest["gross_w"]) / mass,
             "breaths": m["breaths"], "rer": m["rer"],
             "rer_flagged_windows": m["rer_flagged_windows"],
             "steady_state_method": m["steady_state_method"],
         })
-    return pd.DataFrame(rows)
+    return rows
+
+
+def metabolics(data: L.StudyData, pool=None) -> pd.DataFrame:
+    """Gross, rest and net metabolic power of every measured trial (one row each, in the
+    schedule's order of trials); one participant per task on `pool` when given."""
+    trials = data.trials()
+    pids = list(data.schedule.participant.unique())
+    sched = data.schedule
+    jobs = [(L.StudyData(root=data.root, participants=data.participants,  # this one's rows only
+                         schedule=sched[sched.participant == pid], info=data.info),
+             pid, trials[trials.participant == pid]) for pid in pids]
+    parts = pool.map(_participant_metabolics, jobs) if pool is not None else \
+        [_participant_metabolics(j) for j in jobs]
+    by_pid = dict(zip(pids, parts, strict=True))
+    # the rows in the order of data.trials(), as one loop over it gives them
+    index = {pid: iter(rows) for pid, rows in by_pid.items()}
+    return pd.DataFrame([next(index[pid]) for pid in trials.participant])
 
 
 def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> dict:
@@ -326,6 +342,6 @@ def _run(out: Path, opts: StudyOptions, data_dir: Path | None, timing: Timing, p
         biomech = run_trials(data.root, out, data.schedule, data.participants, data.info, opts,
                              timing)
     t0 = time.perf_counter()
-    meta = metabolics(data)
+    meta = metabolics(data, pool)
     timing.add("metabolics", time.perf_counter() - t0)
     return finish_study(out, data, meta, biomech, opts, timing, truth, pool)
