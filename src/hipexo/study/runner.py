@@ -206,7 +206,8 @@ def run_trials(root: Path, out: Path, schedule, participants, info, opts: StudyO
     from hipexo.study.tail import preload
 
     try:
-        finished = run_tasks(trial_task, todo, opts, label, while_running=preload)
+        finished = run_tasks(trial_task, todo, opts, label, while_running=lambda: preload(
+            landscape=cohort is not None and opts.model == "landscape"))
     except StudyInterrupted as exc:
         # count what is on disk: a worker may have saved a trial the parent had not yet seen
         saved = sum(_load_cached(Path(t["cache"]), t["cache_key"]) is not None for t in todo)
@@ -304,7 +305,8 @@ def run_study(out: Path, opts: StudyOptions, data_dir: Path | None = None) -> di
     from hipexo.study.tail import TailPool
 
     timing = Timing()
-    with TailPool(opts.workers) as pool:  # forked when first used, after the trials
+    landscape = data_dir is None and opts.model == "landscape"
+    with TailPool(opts.workers, landscape) as pool:  # forked when first used, after the trials
         summary = _run(out, opts, data_dir, timing, pool)
     timing.add("total", time.perf_counter() - t_start)
     summary["timing"] = {"stages_s": timing.stages_s, "trials_run": timing.trials_run,

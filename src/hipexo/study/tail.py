@@ -15,8 +15,10 @@ import sys
 from collections.abc import Callable, Iterable
 
 
-def preload() -> None:
-    """Import what the statistics and the figures need (once, in the driver)."""
+def preload(landscape: bool = False) -> None:
+    """Import what the statistics and the figures need (once, in the driver); with
+    `landscape`, also the landscape model's lookup table that every participant's breath
+    record uses (~1 s to build, cached per process)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -24,6 +26,15 @@ def preload() -> None:
     import scipy.stats  # noqa: F401
     import statsmodels.api  # noqa: F401
     from statsmodels.regression import mixed_linear_model  # noqa: F401
+
+    if landscape:
+        from hipexo.config.defaults import END_PCT, ONSET_PCT, PEAK_PCT
+        from hipexo.twin.landscape import landscape_for
+        from hipexo.twin.participants import make_cohort
+
+        landscape_for(make_cohort(1, 0)[0]).cap_pct(
+            {"onset_pct": ONSET_PCT, "peak_pct": PEAK_PCT, "end_pct": END_PCT,
+             "magnitude_nm_per_kg": 0.12})
 
 
 class _Done:
@@ -40,8 +51,9 @@ class TailPool:
     """`submit(fn, *args)` -> handle with `.get()`, and an ordered `map`; a context manager
     whose pool of `workers` processes is forked when first used."""
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, landscape: bool = False):
         self.workers = int(workers)
+        self.landscape = landscape  # `preload` the landscape model too
         self._pool = None
 
     def __enter__(self) -> TailPool:
@@ -52,7 +64,7 @@ class TailPool:
         if self._pool is None and self.workers > 1 and sys.platform.startswith("linux"):
             from hipexo.study.execution import ignore_sigint
 
-            preload()  # a no-op when done while the trials ran; the workers inherit it
+            preload(self.landscape)  # a no-op when done while the trials ran; inherited
             self._pool = multiprocessing.get_context("fork").Pool(
                 processes=self.workers, initializer=ignore_sigint)
         return self._pool
