@@ -1,22 +1,31 @@
 """Mutation testing of the control law and the tracking metrics (`make mutants`).
 
-Runs cosmic-ray, one session per module with a focused test selection, in a copy of the
-repository (`.mutants/tree`: the mutated files are written to disk, never in the checkout),
-within a total time budget; prints killed / survived / timeout per module and every survivor.
-Sessions are kept in `.mutants/`; a second run continues what the budget left pending (a
-module whose source changed starts a new session).
+Runs cosmic-ray, one session per module with a focused test selection, in copies of the
+repository (`.mutants/tree-<k>`, one per worker: the mutated files are written to disk, never in
+the checkout), with `--workers` cosmic-ray HTTP workers testing mutants in parallel, within a
+total time budget; prints killed / survived / equivalent / timeout per module, every survivor,
+and the seconds per mutant. Sessions are kept in `.mutants/` (one per module, keyed on a digest
+of its source); a second run continues what the budget left pending (a module whose source
+changed starts a new session). `.mutants/report.json` holds the counts and timings, and the
+markdown table printed at the end is what docs/control.md quotes.
 
 The mutated code runs interpreted (NUMBA_DISABLE_JIT=1): compiling the controller tick anew for
 each of hundreds of mutants would take hours, and njit code has Python semantics here (the
 only difference, integer and float division by zero, never occurs in these modules: each
 division is by a validated positive parameter or guarded). `make test` runs the same tests
-compiled. The property tests run with fewer examples (HIPEXO_PROPERTY_EXAMPLES).
+compiled. The property tests run with fewer examples (HIPEXO_PROPERTY_EXAMPLES) and after the
+deterministic tests: pytest stops at the first failure (-x), so a mutant costs the start-up
+plus the tests up to the first that kills it, and only survivors run everything.
 
 Not mutated: control/state.py (array layout constants: a mutant aliases two slots, which the
 layout's own use exposes or leaves equivalent) and control/jit_cache.py (covered by
 tests/control/test_jit_cache.py, whose subprocesses must compile for real).
 
-    python tools/mutants.py [--budget-s 1200] [--timeout-s 120] [--only safety.py ...]
+A survivor that no input can tell apart from the original is listed in EQUIVALENT with the
+argument (also in docs/control.md); the report counts it as equivalent, not survived.
+
+    python tools/mutants.py [--budget-s 1800] [--workers 2] [--only safety.py ...]
+                            [--recheck] [--report]
 """
 
 from __future__ import annotations
@@ -26,6 +35,8 @@ import hashlib
 import json
 import os
 import shutil
+import signal
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -34,29 +45,54 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / ".mutants"
-TREE = WORK / "tree"
 
 P = "tests/control/test_safety_properties.py"
 B = "tests/control/test_boundaries.py"
-#: module -> focused tests (pytest arguments), fastest first so that -x stops early
-MODULES = {  # in order of priority: what a budget leaves pending comes last
+C = "tests/control/test_controller.py"
+#: module -> focused tests (pytest arguments), fastest first so that -x stops early; the
+#: property tests last (each takes seconds, the others tenths)
+MODULES = {  # in the order they run: what a budget leaves pending comes last
     "src/hipexo/control/safety.py": [B, "tests/control/test_safety.py", P,
                                      "-k", "not storm and not window"],
     "src/hipexo/control/phase.py": [B, "tests/control/test_phase.py", "tests/control/test_safety.py",
                                     P, "-k", "not window"],
-    "src/hipexo/control/pid.py": [B, "tests/control/test_pid.py", "tests/control/test_controller.py",
-                                  P, "-k", "not storm and not window"],
+    "src/hipexo/control/pid.py": [B, "tests/control/test_pid.py", C, P,
+                                  "-k", "not storm and not window"],
     "src/hipexo/control/force.py": ["tests/control/test_force.py", "tests/control/test_safety.py"],
-    "src/hipexo/control/controller.py": [B, "tests/control/test_safety.py",
-                                         "tests/control/test_controller.py",
-                                         "tests/control/test_phase.py", P],
-    "src/hipexo/control/profile.py": [B, "tests/control/test_profile.py",
-                                      "tests/control/test_controller.py", P, "-k",
-                                      "window or not properties"],
-    "src/hipexo/control/config.py": ["tests/control/test_controller.py",
-                                     "tests/control/test_profile.py", "tests/control/test_safety.py",
-                                     "tests/control/test_phase.py", "tests/control/test_pid.py"],
+    "src/hipexo/control/profile.py": ["tests/control/test_profile.py", B, C, P,
+                                      "-k", "window or not properties"],
+    "src/hipexo/control/config.py": ["tests/control/test_config_bounds.py", B,
+                                     "tests/control/test_profile.py", C,
+                                     "tests/control/test_safety.py", "tests/control/test_phase.py",
+                                     "tests/control/test_pid.py"],
     "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
+    # last: the other developer's tick changes land here before the final run
+    "src/hipexo/control/controller.py": [B, "tests/control/test_safety.py", C,
+                                         "tests/control/test_phase.py", P],
+}
+
+_I_MAX = "p[S.P_I_MAX] = self.v_max_m_per_s / p[S.P_KI] if p[S.P_KI] > 0 else 0.0"
+#: Survivors argued equivalent: (module file, original line, mutated line) -> why. Keyed on the
+#: source text of the mutation (not line numbers or occurrence, which shift with any edit).
+#: The mutants still run; the report counts one that survives as equivalent and warns when a
+#: listed mutant is killed (the argument was wrong or the code changed).
+EQUIVALENT = {
+    ("controller.py", "ramp = min(max(ramp, 0.0), 1.0)", "ramp = min(max(ramp, 0.0), 2.0)"):
+        "the ramp 1 - (t - t0)/d exceeds 1 only when t < t0, and the ramp starts on a tick"
+        " whose clock is good, so any later unfaulted tick has t >= t0",
+    ("controller.py", "legs[:, S.L_REJECT_RUN] = 0.0", "legs[:, S.L_REJECT_RUN] = -1.0"):
+        "after a reset the stride estimate is empty (no accepted stride, buffer position 0), so"
+        " the restart that a rejection run triggers changes nothing whether it comes after 3 or"
+        " 4 rejections, and the first accepted stride sets the run to 0",
+    ("controller.py", "self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)",
+     "self.shared[S.S_RAMP_DUR] = max(float(duration_s), -1.0)"):
+        "the tick divides by max(duration, 1e-9), so a stored -1 or 0 both give 1e-9: the same"
+        " ramp for every input",
+    **{("config.py", _I_MAX, _I_MAX.replace(a, b)):
+       "with Ki = 0 the integral term Ki x integral is 0 whatever the clamp: no output changes"
+       " (the integral stays finite: |e| < 1100 N for 1 ms per tick, and it is reset whenever"
+       " assistance is off); only the inert integral state differs"
+       for a, b in (("> 0", "> -1"), ("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,
@@ -73,23 +109,69 @@ exclude-operators = [
 """
 
 
-def _copy_tree() -> None:
-    """Fresh copy of the tracked sources and tests (what a mutant may touch is only here)."""
-    if TREE.exists():
-        shutil.rmtree(TREE)
-    for part in ("src", "tests", "docs", "pyproject.toml"):
-        src = ROOT / part
-        if src.is_dir():
-            shutil.copytree(src, TREE / part, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, TREE / part)
+
+PYTEST = "-m pytest -x -q -p no:cacheprovider -p no:xdist -p no:anyio"  # plugins not needed
 
 
-def _session(module: str, timeout_s: float) -> tuple[Path, Path]:
+def _tree(k: int) -> Path:
+    return WORK / f"tree-{k}"
+
+
+def _copy_trees(workers: int) -> None:
+    """Fresh copies of the tracked sources and tests (what a mutant may touch is only here)."""
+    for old in WORK.glob("tree*"):
+        shutil.rmtree(old)
+    for k in range(workers):
+        for part in ("src", "tests", "docs", "pyproject.toml"):
+            src = ROOT / part
+            if src.is_dir():
+                shutil.copytree(src, _tree(k) / part, ignore=shutil.ignore_patterns("__pycache__"))
+            else:
+                shutil.copy2(src, _tree(k) / part)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _start_workers(workers: int, env: dict) -> tuple[list, list[str]]:
+    """One `cosmic-ray http-worker` per tree copy (each mutates and tests in its own copy)."""
+    procs, urls = [], []
+    for k in range(workers):
+        port = _free_port()
+        wenv = {**env, "PYTHONPATH": str(_tree(k) / "src")}
+        procs.append(subprocess.Popen(
+            ["cosmic-ray", "http-worker", "--port", str(port)], cwd=_tree(k), env=wenv,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        urls.append(f"http://127.0.0.1:{port}")
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1.0).close()
+                break
+            except OSError:
+                time.sleep(0.2)
+    return procs, urls
+
+
+def _stop(procs: list) -> None:
+    """End the workers and the tests they run (each worker leads its own process group)."""
+    for p in procs:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait()
+
+
+def _session(module: str, timeout_s: float, urls: list[str]) -> tuple[Path, Path]:
     name = Path(module).stem
-    digest = hashlib.sha256((ROOT / module).read_bytes()).hexdigest()[:12]
+    # the digest of the copy that is mutated (the checkout may change during a run)
+    digest = hashlib.sha256((_tree(0) / module).read_bytes()).hexdigest()[:12]
     tests = " ".join(MODULES[module])
-    cmd = f"{sys.executable} -m pytest -x -q -n 0 -p no:cacheprovider {tests}"
+    cmd = f"{sys.executable} {PYTEST} {tests}"
     config = WORK / f"{name}.toml"
     db = WORK / f"{name}-{digest}.sqlite"
     config.write_text(
@@ -98,16 +180,17 @@ def _session(module: str, timeout_s: float) -> tuple[Path, Path]:
         f"timeout = {timeout_s}\n"
         "excluded-modules = []\n"
         f"test-command = {json.dumps(cmd)}\n"
-        '[cosmic-ray.distributor]\nname = "local"\n' + FILTERS
+        '[cosmic-ray.distributor]\nname = "http"\n'
+        f"[cosmic-ray.distributor.http]\nworker-urls = {json.dumps(urls)}\n" + FILTERS
     )
     if not db.exists():
         for old in WORK.glob(f"{name}-*.sqlite"):
             old.unlink()
-        subprocess.run(["cosmic-ray", "init", str(config), str(db)], cwd=TREE, check=True)
-        subprocess.run(["cr-filter-operators", str(db), str(config)], cwd=TREE, check=True)
+        subprocess.run(["cosmic-ray", "init", str(config), str(db)], cwd=_tree(0), check=True)
+        subprocess.run(["cr-filter-operators", str(db), str(config)], cwd=_tree(0), check=True)
         # `# pragma: no mutate` marks a line whose mutants are argued equivalent beside it
-        subprocess.run(["cr-filter-pragma", str(db)], cwd=TREE, check=True)
-        _skip_decorators(db, TREE / module)
+        subprocess.run(["cr-filter-pragma", str(db)], cwd=_tree(0), check=True)
+        _skip_decorators(db, _tree(0) / module)
     return config, db
 
 
@@ -133,21 +216,30 @@ def _forget_survivors(db: Path) -> None:
     con.close()
 
 
-def _outcomes(db: Path) -> dict:
-    """Counts per outcome and the survivors' (line, operator, occurrence)."""
+def _diff_lines(diff: str) -> tuple[str, str]:
+    """(original, mutated) source line of a cosmic-ray diff, stripped."""
+    minus = [x[1:].strip() for x in diff.splitlines() if x[:1] == "-" and x[:3] != "---"]
+    plus = [x[1:].strip() for x in diff.splitlines() if x[:1] == "+" and x[:3] != "+++"]
+    return (minus[0] if minus else ""), (plus[0] if plus else "")
+
+
+def _outcomes(db: Path, module: str) -> dict:
+    """Counts per outcome, the survivors and the listed equivalents that were killed."""
     con = sqlite3.connect(db)
     rows = con.execute(
         "SELECT m.start_pos_row, m.operator_name, m.occurrence, r.worker_outcome, r.test_outcome, "
-        "r.output "
+        "r.output, r.diff "
         "FROM mutation_specs m JOIN work_items w ON m.job_id = w.job_id "
         "LEFT JOIN work_results r ON r.job_id = w.job_id"
     ).fetchall()
     con.close()
-    counts = {"killed": 0, "survived": 0, "timeout": 0, "incompetent": 0, "pending": 0,
-              "equivalent": 0}
-    survivors = []
-    for line, op, occ, worker, test, output in rows:
+    counts = {k: 0 for k in ("killed", "survived", "equivalent", "timeout", "incompetent",
+                             "pending")}  # fmt: skip
+    survivors, equivalent, wrongly_listed = [], [], []
+    for line, op, occ, worker, test, output, diff in rows:
         worker, test = str(worker or "").lower(), str(test or "").lower()
+        key = (Path(module).name, *_diff_lines(diff or ""))
+        where = f"line {line} {op.split('/')[-1]} #{occ}: {key[1]}  ->  {key[2]}"
         if (output or "").strip() == "timeout":  # cosmic-ray counts a timeout as killed
             test = "timeout"
         if "skipped" in worker:
@@ -159,18 +251,33 @@ def _outcomes(db: Path) -> dict:
             counts["timeout"] += 1
         elif "incompetent" in test:
             counts["incompetent"] += 1
+        elif "survived" in test and key in EQUIVALENT:
+            counts["equivalent"] += 1
+            equivalent.append((line, f"{where}  ({EQUIVALENT[key]})"))
         elif "survived" in test:
             counts["survived"] += 1
-            survivors.append((line, op.split("/")[-1], occ))
+            survivors.append((line, where))
         else:
             counts["killed"] += 1
-    return {"counts": counts, "survivors": sorted(survivors)}
+            if key in EQUIVALENT:
+                wrongly_listed.append((line, where))
+    return {"counts": counts, "survivors": [w for _, w in sorted(survivors)],
+            "equivalent": [w for _, w in sorted(equivalent)],
+            "listed_equivalent_but_killed": [w for _, w in sorted(wrongly_listed)]}
+
+
+def _done(db: Path) -> int:
+    con = sqlite3.connect(db)
+    n = con.execute("SELECT COUNT(*) FROM work_results").fetchone()[0]
+    con.close()
+    return n
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget-s", type=float, default=1200.0, help="total time for exec")
+    ap.add_argument("--budget-s", type=float, default=1800.0, help="total time for exec")
     ap.add_argument("--timeout-s", type=float, default=120.0, help="per mutant")
+    ap.add_argument("--workers", type=int, default=2, help="mutants tested in parallel")
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
     ap.add_argument("--recheck", action="store_true",
                     help="test the survivors of earlier runs again (after adding tests)")
@@ -180,46 +287,82 @@ def main(argv: list[str] | None = None) -> int:
     WORK.mkdir(exist_ok=True)
     selected = [m for m in MODULES if not args.only or Path(m).name in args.only]
     if args.report:
-        dbs = {m: sorted(WORK.glob(f"{Path(m).stem}-*.sqlite")) for m in selected}
-        return _print({m: _outcomes(d[-1]) for m, d in dbs.items() if d})
-    _copy_tree()
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(TREE / "src"),
-           "HIPEXO_PROPERTY_EXAMPLES": str(args.examples)}  # fmt: skip
-    os.environ.update(env)
+        old = json.loads((WORK / "report.json").read_text()) if (WORK / "report.json").exists() \
+            else {}  # fmt: skip
+        report = {}
+        for m in selected:
+            dbs = sorted(WORK.glob(f"{Path(m).stem}-*.sqlite"))
+            if dbs:
+                report[m] = {**_outcomes(dbs[-1], m),
+                             "timing": old.get("modules", {}).get(m, {}).get("timing", {})}
+        return _print(report, old.get("run", {}))
+    t0 = time.monotonic()
+    _copy_trees(args.workers)
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(_tree(0) / "src"),
+           "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1"}
     # baseline: every focused test must pass unmutated, else each mutant would count as killed
     files = sorted({a for m in selected for a in MODULES[m] if a.startswith("tests/")})
-    base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
-                           "no:cacheprovider", *files], cwd=TREE, env=env)  # fmt: skip
+    tb = time.monotonic()
+    base = subprocess.run([sys.executable, *PYTEST.split(), *files], cwd=_tree(0), env=env)
+    baseline_s = time.monotonic() - tb
     if base.returncode != 0:
         print("baseline failed: the focused tests do not pass on the unmutated copy")
         return 1
+    procs, urls = _start_workers(args.workers, env)
     t_end = time.monotonic() + args.budget_s
     report = {}
-    for module in selected:
-        _, db = _session(module, args.timeout_s)
-        if args.recheck:
-            _forget_survivors(db)
-        left = t_end - time.monotonic()
-        if left > 0:
-            try:
-                subprocess.run(["cosmic-ray", "exec", str(WORK / f"{Path(module).stem}.toml"),
-                                str(db)], cwd=TREE, timeout=left, env=env)  # fmt: skip
-            except subprocess.TimeoutExpired:
-                pass  # the budget is spent: what is left stays pending for the next run
-        report[module] = _outcomes(db)
-    return _print(report)
+    try:
+        for module in selected:
+            config, db = _session(module, args.timeout_s, urls)
+            if args.recheck:
+                _forget_survivors(db)
+            before, ts = _done(db), time.monotonic()
+            left = t_end - time.monotonic()
+            if left > 0:
+                try:
+                    subprocess.run(["cosmic-ray", "exec", str(config), str(db)], cwd=_tree(0),
+                                   timeout=left, env=env)  # fmt: skip
+                except subprocess.TimeoutExpired:
+                    pass  # the budget is spent: what is left stays pending for the next run
+            wall, n = time.monotonic() - ts, _done(db) - before
+            report[module] = {**_outcomes(db, module), "timing": {
+                "tested_this_run": n, "wall_s": round(wall, 1),
+                "s_per_mutant": round(wall / n, 2) if n else None,
+                "s_per_mutant_per_worker": round(wall * args.workers / n, 2) if n else None}}
+    finally:
+        _stop(procs)
+    run = {"workers": args.workers, "budget_s": args.budget_s, "examples": args.examples,
+           "baseline_tests_s": round(baseline_s, 1), "wall_s": round(time.monotonic() - t0, 1),
+           "load_average_1min_at_end": round(os.getloadavg()[0], 1)}
+    return _print(report, run)
 
 
-def _print(report: dict) -> int:
-    total = {k: sum(r["counts"][k] for r in report.values()) for k in
-             ("killed", "survived", "timeout", "incompetent", "pending", "equivalent")}  # fmt: skip
+def _print(report: dict, run: dict) -> int:
+    keys = ("killed", "survived", "equivalent", "timeout", "incompetent", "pending")
+    total = {k: sum(r["counts"][k] for r in report.values()) for k in keys}
     for module, r in report.items():
         c = r["counts"]
         print(f"{module}: " + ", ".join(f"{k} {v}" for k, v in c.items()))
-        for line, op, occ in r["survivors"]:
-            print(f"    survived: line {line} {op} #{occ}")
+        for w in r["survivors"]:
+            print(f"    SURVIVED {w}")
+        for w in r["equivalent"]:
+            print(f"    equivalent {w}")
+        for w in r["listed_equivalent_but_killed"]:
+            print(f"    listed as equivalent but KILLED (fix EQUIVALENT): {w}")
     print("total: " + ", ".join(f"{k} {v}" for k, v in total.items()))
-    (WORK / "report.json").write_text(json.dumps({"total": total, "modules": report}, indent=1))
+    if run:
+        print("run: " + ", ".join(f"{k} {v}" for k, v in run.items()))
+    print("\n| module | " + " | ".join(keys) + " | s per mutant (per worker) |")
+    print("|---" * (len(keys) + 2) + "|")
+    for module, r in report.items():
+        t = r.get("timing", {})
+        per = f"{t['s_per_mutant']} ({t['s_per_mutant_per_worker']})" if t.get("tested_this_run") \
+            else "-"  # fmt: skip
+        name = module.removeprefix("src/hipexo/")
+        print(f"| {name} | " + " | ".join(str(r["counts"][k]) for k in keys) + f" | {per} |")
+    print("| total | " + " | ".join(str(total[k]) for k in keys) + " | |")
+    (WORK / "report.json").write_text(
+        json.dumps({"total": total, "run": run, "modules": report}, indent=1))
     return 0
 
 

@@ -184,12 +184,43 @@ def test_diagnostic_counters_count_ticks_and_heel_strikes(walker):
     assert list(w.c.legs[:, S.L_N_HS]) == [5.0, 4.0]
 
 
-def test_a_negative_ramp_duration_is_stored_as_zero():
-    from hipexo.control import state as S
-    from hipexo.control.controller import Controller
+def test_a_negative_ramp_duration_stops_like_a_zero_one(walker):
+    # the contract: a duration below zero is a duration of zero (torque off from the second tick)
+    w = walker()
+    w.run(7.0)
+    w.c.ramp_down(-1.0)
+    rec = w.run(1.2)
+    assert rec["tau"][0, 0] > 0.0 and np.all(rec["tau"][1:] == 0.0) and not w.c.fault.any()
 
-    c = Controller()
-    c.ramp_down(-1.0)
-    assert c.shared[S.S_RAMP_DUR] == 0.0 and c.shared[S.S_RAMP_PENDING] == 1.0
-    c.ramp_down(0.25)
-    assert c.shared[S.S_RAMP_DUR] == 0.25
+
+PEAK_NM = 0.11 * 65.3  # the default profile's peak: magnitude x body mass
+
+
+def _ramped_down_then_reset(w, glitch):
+    """Assisting, ramp_down(0.5), a clock fault (`glitch`), reset_faults, 8 s of walking."""
+    w.run(7.0)
+    w.c.ramp_down(0.5)
+    if glitch == "nan":  # the tick right after ramp_down has a broken time stamp
+        w.c.tick(np.nan, np.zeros(2), w.force, w.angle, w.k + 1, False, w.t)
+    rec = w.run(2.0)
+    if glitch == "restart":  # the device clock restarts: time goes back to 0
+        w.t = 0.0
+        w.run(0.01)
+    assert np.all(w.c.fault == 10)  # safety.CLOCK on both legs
+    w.c.reset_faults()
+    w.k += 10**6
+    return rec, w.run(8.0)
+
+
+@pytest.mark.parametrize("glitch", ["restart", "nan"])
+def test_a_ramp_down_stays_in_force_through_a_clock_fault_and_reset_until_resume(walker, glitch):
+    # ramp_down is the experimenter's clean stop; only resume() undoes it. A clock fault and
+    # reset_faults (time restarting below the ramp's start, or the ramp started on a NaN stamp)
+    # used to bring full assistance back after 3 strides.
+    w = walker()
+    before, after = _ramped_down_then_reset(w, glitch)
+    assert np.all(after["tau"] == 0.0) and not after["assist"].any()
+    assert not w.c.fault.any() and np.all(after["force"] > 0)  # still transparent, no fault
+    w.c.resume()
+    rec = w.run(3.0)
+    assert rec["tau"][rec["t"] > rec["t"][0] + 1.2].max() == pytest.approx(PEAK_NM, rel=2e-3)
