@@ -156,13 +156,23 @@ def _start_workers(workers: int, env: dict) -> tuple[list, list[str]]:
     return procs, urls
 
 
+def _descendants(pid: int) -> list[int]:
+    """Every process below `pid` (Linux /proc): the tests run in sessions of their own."""
+    try:
+        kids = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return []
+    return [d for k in map(int, kids) for d in (k, *_descendants(k))]
+
+
 def _stop(procs: list) -> None:
-    """End the workers and the tests they run (each worker leads its own process group)."""
+    """End the workers and the tests they are running."""
     for p in procs:
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+        for pid in (*_descendants(p.pid), p.pid):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
         p.wait()
 
 
@@ -273,6 +283,26 @@ def _done(db: Path) -> int:
     return n
 
 
+def _measure(selected: list[str], env: dict) -> dict:
+    """Where a mutant's time goes, unmutated, one process at a time: the interpreter, pytest's
+    start-up with the imports and collection of a module's tests, and all its tests (the cost
+    of a survivor; a killed mutant stops at its first failing test)."""
+
+    def timed(*cmd: str) -> float:
+        t = time.monotonic()
+        subprocess.run([sys.executable, *cmd], cwd=_tree(0), env=env, capture_output=True)
+        return round(time.monotonic() - t, 2)
+
+    out = {"python_start_s": timed("-c", "pass"),
+           "third_party_imports_s": timed("-c", "import pytest, hypothesis, numpy, scipy.signal, "
+                                                "numba, pydantic")}  # fmt: skip
+    for m in selected:
+        out[m] = {"pytest_start_and_collect_s": timed(*PYTEST.split(), "--collect-only",
+                                                      *MODULES[m]),
+                  "all_tests_s": timed(*PYTEST.split(), *MODULES[m])}  # fmt: skip
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget-s", type=float, default=1800.0, help="total time for exec")
@@ -283,6 +313,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="test the survivors of earlier runs again (after adding tests)")
     ap.add_argument("--report", action="store_true", help="only list what the sessions hold")
     ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
+    ap.add_argument("--measure", action="store_true",
+                    help="only time start-up and the focused tests, unmutated")
     args = ap.parse_args(argv)
     WORK.mkdir(exist_ok=True)
     selected = [m for m in MODULES if not args.only or Path(m).name in args.only]
@@ -300,6 +332,11 @@ def main(argv: list[str] | None = None) -> int:
     _copy_trees(args.workers)
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(_tree(0) / "src"),
            "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1"}
+    if args.measure:
+        out = _measure(selected, env)
+        print(json.dumps(out, indent=1))
+        (WORK / "measure.json").write_text(json.dumps(out, indent=1))
+        return 0
     # baseline: every focused test must pass unmutated, else each mutant would count as killed
     files = sorted({a for m in selected for a in MODULES[m] if a.startswith("tests/")})
     tb = time.monotonic()
@@ -308,6 +345,8 @@ def main(argv: list[str] | None = None) -> int:
     if base.returncode != 0:
         print("baseline failed: the focused tests do not pass on the unmutated copy")
         return 1
+    # a SIGTERM (or Ctrl-C) ends the run cleanly: workers stopped, finished results kept
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     procs, urls = _start_workers(args.workers, env)
     t_end = time.monotonic() + args.budget_s
     report = {}

@@ -8,6 +8,7 @@ from hipexo.analysis.tracking import (
     end_timing_fall_fit,
     end_timing_threshold,
     oscillation_level,
+    oscillation_levels,
     profile_rmse,
     tracking_metrics,
     within_stride_rmse,
@@ -173,3 +174,52 @@ def test_log_heel_strikes_use_the_20_n_contact_threshold():
     m = log_tracking_metrics(signals, 70.0, legs="r")["r"]
     assert m["strides"] == hs.size - 1
     assert m["actual_end_timing_pct"] == pytest.approx(44.6, abs=0.2)
+
+
+def test_strides_from_the_first_to_the_last_sample_all_count():
+    # heel strikes at 0, 1, 2, 3 s and a record from exactly 0 to 3 s: three complete strides,
+    # each with a 30 Hz error of amplitude 1 (energy 1^2 x 1 s / 2 x the filter's gain)
+    t = np.arange(3001) / 1000.0
+    hs = np.array([0.0, 1.0, 2.0, 3.0])
+    e = np.sin(2 * np.pi * 30.0 * t)
+    levels = oscillation_levels(t, e, hs)
+    assert levels == pytest.approx(np.full(3, 0.5 * _butterworth_energy_gain(30.0, 10.0)), rel=0.02)
+    assert complete_strides(t, np.ones(t.size, bool), hs).tolist() == [True] * 3
+    m = tracking_metrics(t, e, np.zeros(t.size), hs, 70.0)
+    assert m["strides"] == 3 and m["oscillation_level"] == pytest.approx(levels.mean())
+
+
+def test_no_strides_is_a_clear_error():
+    for f in (within_stride_rmse, between_stride_rmse, profile_rmse):
+        with pytest.raises(InputError, match="no strides"):
+            f(np.zeros((0, 101)), np.zeros((0, 101)))
+
+
+@pytest.mark.parametrize("peak_nm", [0.5, 7.0])
+def test_errors_in_pct_of_a_peak_below_and_above_1_nm(peak_nm):
+    # a constant error of 10 % of the peak is 10 % whatever the peak's size
+    t = np.arange(0, 6.0, 1e-3)
+    hs = np.arange(0.05, 6.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, peak_nm) for s in pct])
+    m = tracking_metrics(t, desired + 0.1 * peak_nm, desired, hs, 70.0)
+    assert m["within_stride_rmse_pct"] == pytest.approx(10.0, rel=1e-3)
+    assert m["between_stride_rmse_pct"] == pytest.approx(10.0, rel=1e-3)
+
+
+def test_errors_in_pct_of_a_zero_profile_are_undefined():
+    t = np.arange(0, 6.0, 1e-3)
+    hs = np.arange(0.05, 6.0, 1.1)
+    m = tracking_metrics(t, np.full(t.size, 0.3), np.zeros(t.size), hs, 70.0)
+    assert m["within_stride_rmse_nm"] == pytest.approx(0.3) and np.isnan(m["within_stride_rmse_pct"])
+
+
+def test_strides_that_start_before_or_end_after_the_record_are_left_out():
+    # heel strikes at -0.5, 0.5, 1.5, 2.5, 3.5 s and a record of 0-3 s: strides 0.5-1.5 and
+    # 1.5-2.5 s lie inside, the first starts before it and the last ends after it
+    t = np.arange(3001) / 1000.0
+    hs = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    ok = np.ones(t.size, bool)
+    ok[(t > 1.0) & (t < 1.1)] = False  # the first inside stride is not all ok
+    assert complete_strides(t, ok, hs).tolist() == [False, True]
+    assert oscillation_levels(t, np.sin(2 * np.pi * 30.0 * t), hs).size == 2

@@ -11,6 +11,7 @@ from pydantic import ValidationError
 from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig, ProfileParams
 from hipexo.control.phase import register_heel_strike
+from hipexo.control.profile import profile_spans
 
 DOWN, UP = -math.inf, math.inf
 ZERO_TORQUE = {"profile": ProfileParams(magnitude_nm_per_kg=0.0)}  # no fuse limit on the rest
@@ -134,3 +135,11 @@ def test_a_peak_force_exactly_at_the_fuse_is_valid_and_above_it_is_not():
     assert ControllerConfig(fuse_n=at).fuse_n == at
     with pytest.raises(ValidationError, match="fuse"):
         ControllerConfig(fuse_n=_beyond(at, DOWN))
+
+
+def test_a_validated_profile_cannot_be_edited_into_an_invalid_one():
+    # frozen: an assignment would skip the rise + fall < 100 check (27 + 78 here)
+    p = ProfileParams()
+    with pytest.raises(ValidationError, match="frozen"):
+        p.end_pct = 95.0
+    assert p.end_pct == ProfileParams().end_pct and sum(profile_spans(p.onset_pct, p.peak_pct, p.end_pct)) < 100
