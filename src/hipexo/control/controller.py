@@ -58,7 +58,7 @@ def controller_tick(
     if code_all == safety.NONE:
         code_all = safety.check_remote(t_s, remote_stop, heartbeat_t_s, params[S.P_HEARTBEAT_S],
                                        params[S.P_HB_FUTURE_S])
-    if shared[S.S_RAMP_PENDING] == 1.0:
+    if shared[S.S_RAMP_PENDING] == 1.0 and code_all != safety.CLOCK:  # starts on a good clock
         shared[S.S_RAMP_T0] = t_s
         shared[S.S_RAMP_PENDING] = 0.0
     ramp = 1.0
@@ -298,6 +298,10 @@ class Controller:
         self.shared[S.S_T_PREV] = np.nan
         self.shared[S.S_SAMPLE_ID] = np.nan
         self.shared[S.S_SAMPLE_T] = np.nan
+        # a started ramp-down is over on the new clock (its start may lie in the new clock's
+        # future): assistance stays off until resume(), as before the fault
+        if not np.isnan(self.shared[S.S_RAMP_T0]):
+            self.shared[S.S_RAMP_T0] = -np.inf
 
     def snapshot(self) -> dict[str, float]:
         """The last tick's values named as log signals (`stride_pct_r`, `fault_l`, ...)."""
