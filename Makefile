@@ -39,9 +39,12 @@ clean:
 	find src tests benchmarks -name __pycache__ -type d -prune -exec rm -rf {} +
 
 # Mutation testing of control/ and analysis/tracking.py with cosmic-ray (installed here, not a
-# dependency of make test), in a copy under .mutants/, bounded by MUTANTS_BUDGET_S seconds
-# (a rerun continues what is pending); prints killed/survived/timeout and every survivor.
-MUTANTS_BUDGET_S ?= 1200
+# dependency of make test), in copies under .mutants/ with MUTANTS_WORKERS parallel workers,
+# bounded by MUTANTS_BUDGET_S seconds (a rerun continues what is pending; sessions are kept per
+# module source); prints killed/survived/equivalent/timeout, every survivor and a markdown table.
+MUTANTS_BUDGET_S ?= 2400
+MUTANTS_WORKERS ?= 2
 mutants: $(STAMP)
 	$(BIN)/python -m pip install --quiet 'cosmic-ray>=8.4'
-	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python tools/mutants.py --budget-s $(MUTANTS_BUDGET_S)
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python tools/mutants.py --budget-s $(MUTANTS_BUDGET_S) \
+		--workers $(MUTANTS_WORKERS)

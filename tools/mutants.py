@@ -92,7 +92,7 @@ EQUIVALENT = {
        "with Ki = 0 the integral term Ki x integral is 0 whatever the clamp: no output changes"
        " (the integral stays finite: |e| < 1100 N for 1 ms per tick, and it is reset whenever"
        " assistance is off); only the inert integral state differs"
-       for a, b in (("> 0", "> -1"), ("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
+       for a, b in (("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,

@@ -223,3 +223,37 @@ def test_strides_that_start_before_or_end_after_the_record_are_left_out():
     ok[(t > 1.0) & (t < 1.1)] = False  # the first inside stride is not all ok
     assert complete_strides(t, ok, hs).tolist() == [False, True]
     assert oscillation_levels(t, np.sin(2 * np.pi * 30.0 * t), hs).size == 2
+
+
+def _walk(peak_nm=7.0, end=44.6, duration_s=12.0):
+    t = np.arange(0, duration_s, 1e-3)
+    hs = np.arange(0.05, duration_s, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    return t, hs, np.array([profile_torque(s, 90.0, 17.0, end, peak_nm) for s in pct])
+
+
+def test_perfect_tracking_delivers_the_programmed_timing_by_both_rules():
+    # fall-fit: the programmed end 44.6 %; 5 % rule: peak + F acos(-0.9) / pi (F = 27.6 %)
+    t, hs, desired = _walk()
+    m = tracking_metrics(t, desired, desired, hs, 70.0)
+    assert m["actual_end_timing_pct"] == pytest.approx(44.6, abs=0.2)
+    rule = 17.0 + 27.6 * np.arccos(-0.9) / np.pi
+    assert m["actual_end_timing_threshold_pct"] == pytest.approx(rule, abs=0.2)
+    assert m["actual_peak_magnitude_nm_per_kg"] == pytest.approx(7.0 / 70.0, rel=1e-3)
+
+
+def test_oscillation_rms_pct_of_a_30_hz_error():
+    # error A sin(2 pi 30 t), A = 10 % of the 7 Nm peak, 33 whole periods per 1.1 s stride:
+    # high-passed RMS = A / sqrt(2) x the filter's amplitude gain, in % of the peak
+    t, hs, desired = _walk()
+    amp = 0.7
+    m = tracking_metrics(t, desired + amp * np.sin(2 * np.pi * 30.0 * t), desired, hs, 70.0)
+    gain = np.sqrt(_butterworth_energy_gain(30.0, 10.0))
+    assert m["oscillation_rms_pct"] == pytest.approx(100 * amp / np.sqrt(2) * gain / 7.0, rel=0.02)
+    assert m["oscillation_level"] == pytest.approx(amp**2 / 2 * gain**2 * 1.1, rel=0.02)
+
+
+def test_a_cutoff_above_nyquist_names_both_frequencies():
+    t = np.arange(1000) / 1000.0  # 1 kHz: Nyquist 500 Hz
+    with pytest.raises(InputError, match="cutoff 600.0 Hz must be below the Nyquist frequency 500 Hz"):
+        oscillation_level(t, np.zeros(t.size), np.array([0.0, 0.5]), cutoff_hz=600.0)
