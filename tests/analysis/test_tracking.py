@@ -240,6 +240,7 @@ def test_perfect_tracking_delivers_the_programmed_timing_by_both_rules():
     rule = 17.0 + 27.6 * np.arccos(-0.9) / np.pi
     assert m["actual_end_timing_threshold_pct"] == pytest.approx(rule, abs=0.2)
     assert m["actual_peak_magnitude_nm_per_kg"] == pytest.approx(7.0 / 70.0, rel=1e-3)
+    assert m["peak_actual_torque_nm"] == m["peak_desired_torque_nm"] == pytest.approx(7.0, rel=1e-3)
 
 
 def test_oscillation_rms_pct_of_a_30_hz_error():
@@ -257,3 +258,62 @@ def test_a_cutoff_above_nyquist_names_both_frequencies():
     t = np.arange(1000) / 1000.0  # 1 kHz: Nyquist 500 Hz
     with pytest.raises(InputError, match="cutoff 600.0 Hz must be below the Nyquist frequency 500 Hz"):
         oscillation_level(t, np.zeros(t.size), np.array([0.0, 0.5]), cutoff_hz=600.0)
+
+
+def test_highpass_default_is_10_hz_and_cutoffs_up_to_nyquist():
+    # at its cutoff a zero-lag Butterworth passes half the amplitude (|H|^2 = 1/2, applied twice)
+    from hipexo.analysis.tracking import highpass
+
+    t = np.arange(4000) / 1000.0
+    y = highpass(t, np.sin(2 * np.pi * 10.0 * t))
+    assert np.max(np.abs(y[1000:3000])) == pytest.approx(0.5, rel=0.01)
+    assert np.all(np.isfinite(highpass(t, np.zeros(t.size), cutoff_hz=499.0)))
+    with pytest.raises(InputError, match="Nyquist"):
+        highpass(t, np.zeros(t.size), cutoff_hz=501.0)
+
+
+def test_oscillation_level_of_a_single_stride():
+    t = np.arange(2001) / 1000.0
+    e = np.sin(2 * np.pi * 30.0 * t)
+    assert oscillation_level(t, e, np.array([0.5, 1.5])) == pytest.approx(
+        0.5 * _butterworth_energy_gain(30.0, 10.0), rel=0.02)  # fmt: skip
+
+
+def test_end_timing_of_a_fall_that_wraps_past_100_pct():
+    # onset 50, peak 80, end 10 %: the fall crosses the stride's end; timings are counted from
+    # the peak's stride, so the end reads 110 % and the 5 % rule 80 + 30 acos(-0.9) / pi
+    curve = np.array([profile_torque(s, 50.0, 80.0, 10.0, 7.0) for s in np.linspace(0, 100, 1001)])
+    assert end_timing_fall_fit(curve) == pytest.approx(110.0, abs=0.05)
+    assert end_timing_threshold(curve) == pytest.approx(80.0 + 30.0 * np.arccos(-0.9) / np.pi, abs=0.05)
+
+
+def test_no_end_timing_without_a_positive_peak_and_each_level_on_its_own():
+    from hipexo.analysis.tracking import _crossings_after_peak
+
+    for level_nm in (0.0, -0.5, -2.0):
+        assert np.isnan(end_timing_threshold(np.full(101, level_nm)))
+    # a curve that falls to 30 % of its peak only: no 5 % crossing, but a 50 % one (at 75 %)
+    curve = np.interp(np.linspace(0, 100, 101), [0, 50, 100], [10.0, 10.0, 3.0])
+    peak_pct, cross = _crossings_after_peak(curve, np.array([0.05, 0.5]))
+    assert np.isnan(cross[0]) and cross[1] == pytest.approx(50 + 50 * 5 / 7, abs=1e-9)
+
+
+def test_log_heel_strikes_from_a_100_hz_grf_are_interpolated_between_samples():
+    # second method: the metrics from the log's GRF equal those from the true heel strikes,
+    # which lie halfway between the 10 ms samples (GRF linear through 20 N around each)
+    from hipexo.analysis.tracking import log_tracking_metrics
+
+    t = np.arange(0, 12.0, 0.01)
+    hs = np.arange(0.055, 12.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    d = t - hs[np.argmin(np.abs(t[:, None] - hs[None, :]), axis=1)]  # to the nearest one
+    grf = np.where((d >= -0.01) & (d <= 0.66), np.clip(20.0 + 2000.0 * d, 0.0, 800.0), 0.0)
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, 7.0) for s in pct])
+    actual = np.array([profile_torque(s, 90.0, 17.0, 47.0, 7.5) for s in pct])
+    sig = {"t_s": t, "desired_torque_nm_r": desired, "actual_torque_nm_r": actual,
+           "grf_vertical_n_r": grf}
+    from_grf = log_tracking_metrics(sig, 70.0, legs="r")["r"]
+    truth = log_tracking_metrics(sig, 70.0, heel_strikes_s={"r": hs}, legs="r")["r"]
+    assert from_grf["strides"] == truth["strides"] == hs.size - 1
+    for k in ("within_stride_rmse_nm", "profile_rmse_nm", "actual_end_timing_pct"):
+        assert from_grf[k] == pytest.approx(truth[k], rel=1e-6)
