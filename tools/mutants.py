@@ -72,6 +72,8 @@ MODULES = {  # in the order they run: what a budget leaves pending comes last
 }
 
 _I_MAX = "p[S.P_I_MAX] = self.v_max_m_per_s / p[S.P_KI] if p[S.P_KI] > 0 else 0.0"
+_THR = ("return float(_crossings_after_peak(np.asarray(mean_nm, float), "
+        "np.array([threshold]))[1][0])")
 #: Survivors argued equivalent: (module file, original line, mutated line) -> why. Keyed on the
 #: source text of the mutation (not line numbers or occurrence, which shift with any edit).
 #: The mutants still run; the report counts one that survives as equivalent and warns when a
@@ -93,6 +95,8 @@ EQUIVALENT = {
        " (the integral stays finite: |e| < 1100 N for 1 ms per tick, and it is reset whenever"
        " assistance is off); only the inert integral state differs"
        for a, b in (("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
+    ("tracking.py", _THR, _THR.replace("[1][0]", "[1][ -1]")):
+        "the crossings array has one entry (one threshold): its index 0 and -1 are the same",
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,

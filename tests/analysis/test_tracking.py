@@ -317,3 +317,26 @@ def test_log_heel_strikes_from_a_100_hz_grf_are_interpolated_between_samples():
     assert from_grf["strides"] == truth["strides"] == hs.size - 1
     for k in ("within_stride_rmse_nm", "profile_rmse_nm", "actual_end_timing_pct"):
         assert from_grf[k] == pytest.approx(truth[k], rel=1e-6)
+
+
+def test_threshold_crossing_by_hand_on_a_kinked_and_a_plateaued_curve():
+    pct = np.linspace(0, 100, 101)
+    # 10 Nm to 50 %, straight down to 0.2 Nm at 60 %, flat after: 0.5 Nm (5 %) is crossed at
+    # 50 + 10 x 9.5 / 9.8 %, between the samples at 59 and 60 %
+    kinked = np.interp(pct, [0, 50, 60, 100], [10.0, 10.0, 0.2, 0.2])
+    assert end_timing_threshold(kinked) == pytest.approx(50 + 10 * 9.5 / 9.8, abs=1e-9)
+    # down to exactly 0.5 Nm at 60 %, flat to 70 %, then to 0: first *below* 5 % just after 70 %
+    plateau = np.interp(pct, [0, 50, 60, 70, 80, 100], [10.0, 10.0, 0.5, 0.5, 0.0, 0.0])
+    assert end_timing_threshold(plateau) == pytest.approx(70.0, abs=1e-9)
+
+
+def test_metrics_keep_only_the_strides_inside_the_record():
+    # heel strikes 1 s apart from -0.5 to 3.5 s, record 0-3 s: the two strides inside count,
+    # each 1 s long; a 30 Hz error of 10 % of a constant 7 Nm desired torque
+    t = np.arange(3001) / 1000.0
+    hs = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    desired = np.full(t.size, 7.0)
+    m = tracking_metrics(t, desired + 0.7 * np.sin(2 * np.pi * 30.0 * t), desired, hs, 70.0)
+    gain = np.sqrt(_butterworth_energy_gain(30.0, 10.0))
+    assert m["strides"] == 2
+    assert m["oscillation_rms_pct"] == pytest.approx(10.0 / np.sqrt(2) * gain, rel=0.02)
