@@ -97,6 +97,13 @@ EQUIVALENT = {
        for a, b in (("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
     ("tracking.py", _THR, _THR.replace("[1][0]", "[1][ -1]")):
         "the crossings array has one entry (one threshold): its index 0 and -1 are the same",
+    ("tracking.py", "below = np.nonzero(ext[k:] < level)[0]",
+     "below = np.nonzero(ext[k:] < level)[ -1]"):
+        "np.nonzero of a 1-D array is a tuple of one array: its index 0 and -1 are the same",
+    ("tracking.py", "sos.setflags(write=False)  # shared by the cache",
+     "sos.setflags(write=True)  # shared by the cache"):
+        "the only caller, highpass, copies the cached coefficients before use: nothing outside"
+        " the private cache can write to them either way",
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,

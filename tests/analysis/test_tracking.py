@@ -243,15 +243,17 @@ def test_perfect_tracking_delivers_the_programmed_timing_by_both_rules():
     assert m["peak_actual_torque_nm"] == m["peak_desired_torque_nm"] == pytest.approx(7.0, rel=1e-3)
 
 
-def test_oscillation_rms_pct_of_a_30_hz_error():
-    # error A sin(2 pi 30 t), A = 10 % of the 7 Nm peak, 33 whole periods per 1.1 s stride:
-    # high-passed RMS = A / sqrt(2) x the filter's amplitude gain, in % of the peak
+def test_oscillation_rms_pct_of_a_15_hz_error_with_the_default_filter():
+    # error A sin(2 pi 15 t), A = 10 % of the 7 Nm peak, 33 half periods per 1.1 s stride (so
+    # each stride holds exactly A^2 T / 2): high-passed RMS = A / sqrt(2) x the amplitude gain
+    # of the default filter (10 Hz, 4th order, zero lag: 0.926 in energy at 15 Hz; 9 or 11 Hz,
+    # 3rd or 5th order give 0.967, 0.851, 0.845, 0.966)
     t, hs, desired = _walk()
     amp = 0.7
-    m = tracking_metrics(t, desired + amp * np.sin(2 * np.pi * 30.0 * t), desired, hs, 70.0)
-    gain = np.sqrt(_butterworth_energy_gain(30.0, 10.0))
-    assert m["oscillation_rms_pct"] == pytest.approx(100 * amp / np.sqrt(2) * gain / 7.0, rel=0.02)
-    assert m["oscillation_level"] == pytest.approx(amp**2 / 2 * gain**2 * 1.1, rel=0.02)
+    m = tracking_metrics(t, desired + amp * np.sin(2 * np.pi * 15.0 * t), desired, hs, 70.0)
+    energy_gain = _butterworth_energy_gain(15.0, 10.0)
+    assert m["oscillation_rms_pct"] == pytest.approx(100 * amp / np.sqrt(2) * np.sqrt(energy_gain) / 7.0, rel=0.005)
+    assert m["oscillation_level"] == pytest.approx(amp**2 / 2 * energy_gain * 1.1, rel=0.01)
 
 
 def test_a_cutoff_above_nyquist_names_both_frequencies():
@@ -267,9 +269,31 @@ def test_highpass_default_is_10_hz_and_cutoffs_up_to_nyquist():
     t = np.arange(4000) / 1000.0
     y = highpass(t, np.sin(2 * np.pi * 10.0 * t))
     assert np.max(np.abs(y[1000:3000])) == pytest.approx(0.5, rel=0.01)
+    # 4th order: at 5 Hz the amplitude gain is 1 / (1 + 2^8) (3rd: 1 / 65, 5th: 1 / 1025)
+    y5 = highpass(t, np.sin(2 * np.pi * 5.0 * t))
+    assert np.max(np.abs(y5[1000:3000])) == pytest.approx(1 / 257, rel=0.02)
     assert np.all(np.isfinite(highpass(t, np.zeros(t.size), cutoff_hz=499.0)))
     with pytest.raises(InputError, match="Nyquist"):
         highpass(t, np.zeros(t.size), cutoff_hz=501.0)
+    half = np.arange(100) * 0.5  # 2 Hz exactly: a cutoff at the 1 Hz Nyquist frequency fails
+    with pytest.raises(InputError, match="Nyquist frequency 1 Hz"):
+        highpass(half, np.zeros(half.size), cutoff_hz=1.0)
+
+
+def test_highpass_counts_missing_samples_as_zero_error():
+    from hipexo.analysis.tracking import highpass
+
+    t = np.arange(2000) / 1000.0
+    x = np.zeros(t.size)
+    x[500:700] = np.nan
+    x[900] = np.inf
+    assert np.all(highpass(t, x) == 0.0)
+
+
+def test_oscillation_level_without_a_stride_inside_the_record_is_a_clear_error():
+    t = np.arange(1000) / 1000.0
+    with pytest.raises(InputError, match="no complete stride"):
+        oscillation_level(t, np.zeros(t.size), np.array([0.5, 1.5]))
 
 
 def test_oscillation_level_of_a_single_stride():
@@ -292,6 +316,11 @@ def test_no_end_timing_without_a_positive_peak_and_each_level_on_its_own():
 
     for level_nm in (0.0, -0.5, -2.0):
         assert np.isnan(end_timing_threshold(np.full(101, level_nm)))
+    pct = np.linspace(0, 100, 101)
+    assert np.isnan(end_timing_threshold(np.interp(pct, [0, 50, 60], [0.0, 0.0, -1.0])))
+    # a small positive peak (0.5 Nm) has a timing: 0.025 Nm is crossed at 50 + 10 x 0.95 %
+    small = np.interp(pct, [0, 50, 60, 100], [0.5, 0.5, 0.0, 0.0])
+    assert end_timing_threshold(small) == pytest.approx(59.5, abs=1e-9)
     # a curve that falls to 30 % of its peak only: no 5 % crossing, but a 50 % one (at 75 %)
     curve = np.interp(np.linspace(0, 100, 101), [0, 50, 100], [10.0, 10.0, 3.0])
     peak_pct, cross = _crossings_after_peak(curve, np.array([0.05, 0.5]))
