@@ -86,6 +86,13 @@ EQUIVALENT = {
         "after a reset the stride estimate is empty (no accepted stride, buffer position 0), so"
         " the restart that a rejection run triggers changes nothing whether it comes after 3 or"
         " 4 rejections, and the first accepted stride sets the run to 0",
+    ("controller.py", "if level * ramp > 0.0:", "if level * ramp >= 0.0:"):
+        "with level x ramp = 0 the mutant evaluates the profile (finite, >= 0, as is any"
+        " cross-fade of two profiles) and multiplies it by 0: the same +0.0 torque",
+    ("controller.py", "legs[:, S.L_INTEG] = 0.0", "legs[:, S.L_INTEG] = 1.0"):
+        "after reset_faults assistance is off (no accepted stride), so the next tick passes 0"
+        " to the PID instead of the stored integral and stores 0 (or the fault branch does):"
+        " the value set here is overwritten before it is ever read",
     ("controller.py", "self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)",
      "self.shared[S.S_RAMP_DUR] = max(float(duration_s), -1.0)"):
         "the tick divides by max(duration, 1e-9), so a stored -1 or 0 both give 1e-9: the same"
