@@ -72,6 +72,7 @@ MODULES = {  # in the order they run: what a budget leaves pending comes last
 }
 
 _I_MAX = "p[S.P_I_MAX] = self.v_max_m_per_s / p[S.P_KI] if p[S.P_KI] > 0 else 0.0"
+_INPUTS = "self._inputs: tuple = (np.zeros(2), np.zeros(2), np.zeros(2))"
 _THR = ("return float(_crossings_after_peak(np.asarray(mean_nm, float), "
         "np.array([threshold]))[1][0])")
 #: Survivors argued equivalent: (module file, original line, mutated line) -> why. Keyed on the
@@ -93,6 +94,11 @@ EQUIVALENT = {
         "after reset_faults assistance is off (no accepted stride), so the next tick passes 0"
         " to the PID instead of the stored integral and stores 0 (or the fault branch does):"
         " the value set here is overwritten before it is ever read",
+    **{("controller.py", _INPUTS, m): "the inputs stored for snapshot() before the first tick:"
+       " it reads only their entries 0 and 1, zeros in arrays of 2 or 3" for m in (
+           _INPUTS.replace("(np.zeros(2), np.zeros(2)", "(np.zeros( 3), np.zeros(2)"),
+           _INPUTS.replace("(2), np.zeros(2), np.zeros(2)", "(2), np.zeros( 3), np.zeros(2)"),
+           _INPUTS.replace("np.zeros(2))", "np.zeros( 3))"))},
     ("controller.py", "self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)",
      "self.shared[S.S_RAMP_DUR] = max(float(duration_s), -1.0)"):
         "the tick divides by max(duration, 1e-9), so a stored -1 or 0 both give 1e-9: the same"

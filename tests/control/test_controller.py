@@ -224,3 +224,19 @@ def test_a_ramp_down_stays_in_force_through_a_clock_fault_and_reset_until_resume
     w.c.resume()
     rec = w.run(3.0)
     assert rec["tau"][rec["t"] > rec["t"][0] + 1.2].max() == pytest.approx(PEAK_NM, rel=2e-3)
+
+
+@pytest.mark.parametrize("bad", [0, 1, 2])
+def test_each_input_must_be_a_right_left_pair_on_its_own(bad):
+    # one input of the wrong shape is enough: three values would be read as (right, left)
+    # silently, one value would fail inside the compiled tick
+    from hipexo.control import state as S
+    from hipexo.control.controller import Controller
+
+    for wrong in (np.zeros(3), np.zeros(1), np.zeros((2, 1))):
+        inputs = [np.zeros(2), np.full(2, 20.0), np.zeros(2)]
+        inputs[bad] = wrong
+        c = Controller()
+        with pytest.raises(ValueError, match="right, left"):
+            c.tick(0.0, *inputs, 0, False, 0.0)
+        assert c.shared[S.S_N_TICKS] == 0.0  # no tick ran
