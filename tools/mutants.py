@@ -99,6 +99,18 @@ EQUIVALENT = {
            _INPUTS.replace("(np.zeros(2), np.zeros(2)", "(np.zeros( 3), np.zeros(2)"),
            _INPUTS.replace("(2), np.zeros(2), np.zeros(2)", "(2), np.zeros( 3), np.zeros(2)"),
            _INPUTS.replace("np.zeros(2))", "np.zeros( 3))"))},
+    ("controller.py", "shared[S.S_FADE_PENDING] = 0.0", "shared[S.S_FADE_PENDING] = -1.0"):
+        "the flag is only ever compared with 1.0: 0 and -1 both mean no fade pending",
+    ("controller.py", "if legs[i, S.L_FADE_DUR] > 0.0:", "if legs[i, S.L_FADE_DUR] >= 0.0:"):
+        "a zero fade duration (set_profile before the estimate exists) with the fade's start"
+        " at or before the tick (or -inf after a reset, or NaN) gives w = +inf or NaN, so"
+        " `w < 1` is false and the new profile holds, as when the fade is skipped",
+    ("controller.py", "legs[:, S.L_FAULT_T] = 0.0", "legs[:, S.L_FAULT_T] = 1.0"):
+        "the fault time is read (fault_reason) only while a fault is latched, and latching"
+        " writes it first",
+    ("controller.py", "legs[:, S.L_LEVEL] = 0.0", "legs[:, S.L_LEVEL] = 1.0"):
+        "after reset_faults no stride is accepted, so the next tick writes level 0 before the"
+        " level is read (it is read only once the estimate is ready)",
     ("controller.py", "self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)",
      "self.shared[S.S_RAMP_DUR] = max(float(duration_s), -1.0)"):
         "the tick divides by max(duration, 1e-9), so a stored -1 or 0 both give 1e-9: the same"

@@ -153,3 +153,17 @@ def test_fault_codes_are_the_documented_log_values():
             if line.startswith("| ") and line.split("|")[1].strip().isdigit()]  # fmt: skip
     assert [int(r) for r in rows] == list(range(1, 16))
     assert safety.FUSE_CODES == (1, 2)
+
+
+def test_a_commanded_force_exactly_at_the_fuse_passes_and_a_hair_above_faults():
+    # zero torque with the hips past the springs' slack: the command is the 5 N pretension,
+    # exactly; a fuse of 5 N lets it pass (the fuse is "not above"), one a hair lower faults
+    from hipexo.control.config import ProfileParams
+    from hipexo.control.controller import Controller
+
+    none = ProfileParams(magnitude_nm_per_kg=0.0)
+    for fuse, codes in ((5.0, [0, 0]), (float(np.nextafter(5.0, 0.0)), [safety.FORCE_COMMANDED] * 2)):
+        c = Controller(ControllerConfig(fuse_n=fuse, profile=none))
+        c.tick(0.0, np.zeros(2), np.zeros(2), np.full(2, 1.0), 1, False, 0.0)
+        assert c.fault.tolist() == codes
+        assert c.desired_force_n.tolist() == ([5.0, 5.0] if codes[0] == 0 else [0.0, 0.0])

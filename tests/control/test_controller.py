@@ -240,3 +240,19 @@ def test_each_input_must_be_a_right_left_pair_on_its_own(bad):
         with pytest.raises(ValueError, match="right, left"):
             c.tick(0.0, *inputs, 0, False, 0.0)
         assert c.shared[S.S_N_TICKS] == 0.0  # no tick ran
+
+
+def test_a_profile_change_holds_through_a_clock_restart_and_reset(walker):
+    # set_profile's cross-fade is timed on the clock: after the device clock restarts (a clock
+    # fault, reset_faults) its start lay in the new clock's future and the old profile came back
+    w = walker()
+    w.run(7.0)
+    w.c.set_profile(ProfileParams(magnitude_nm_per_kg=0.06))
+    w.run(3.0)  # the fade is over: the new peak 0.06 x 65.3 Nm
+    w.t = 0.0
+    w.run(0.01)
+    assert np.all(w.c.fault == 10)  # safety.CLOCK
+    w.c.reset_faults()
+    w.k += 10**6
+    rec = w.run(8.0)
+    assert rec["tau"].max() == pytest.approx(0.06 * 65.3, rel=2e-3)

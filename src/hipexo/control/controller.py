@@ -298,10 +298,12 @@ class Controller:
         self.shared[S.S_T_PREV] = np.nan
         self.shared[S.S_SAMPLE_ID] = np.nan
         self.shared[S.S_SAMPLE_T] = np.nan
-        # a started ramp-down is over on the new clock (its start may lie in the new clock's
-        # future): assistance stays off until resume(), as before the fault
+        # a started ramp-down or profile cross-fade is over on the new clock (its start may lie
+        # in the new clock's future): assistance stays off until resume(), as before the
+        # fault, and the newest profile holds (not the one faded from)
         if not np.isnan(self.shared[S.S_RAMP_T0]):
             self.shared[S.S_RAMP_T0] = -np.inf
+        legs[:, S.L_FADE_T0] = -np.inf
 
     def snapshot(self) -> dict[str, float]:
         """The last tick's values named as log signals (`stride_pct_r`, `fault_l`, ...)."""
