@@ -153,17 +153,20 @@ def _tree(k: int) -> Path:
     return WORK / f"tree-{k}"
 
 
-def _copy_trees(workers: int) -> None:
+def _copy_trees(workers: int, name: str | None = None) -> Path:
     """Fresh copies of the tracked sources and tests (what a mutant may touch is only here)."""
-    for old in WORK.glob("tree*"):
-        shutil.rmtree(old)
-    for k in range(workers):
+    dests = [WORK / name] if name else [_tree(k) for k in range(workers)]
+    for old in [WORK / name] if name else WORK.glob("tree-[0-9]*"):
+        if old.exists():
+            shutil.rmtree(old)
+    for dest in dests:
         for part in ("src", "tests", "docs", "pyproject.toml"):
             src = ROOT / part
             if src.is_dir():
-                shutil.copytree(src, _tree(k) / part, ignore=shutil.ignore_patterns("__pycache__"))
+                shutil.copytree(src, dest / part, ignore=shutil.ignore_patterns("__pycache__"))
             else:
-                shutil.copy2(src, _tree(k) / part)
+                shutil.copy2(src, dest / part)
+    return dests[0]
 
 
 def _free_port() -> int:
@@ -319,19 +322,25 @@ def _done(db: Path) -> int:
     return n
 
 
-def _measure(selected: list[str], env: dict) -> dict:
+def _measure(selected: list[str], env: dict, tree: Path) -> dict:
     """Where a mutant's time goes, unmutated, one process at a time: the interpreter, pytest's
     start-up with the imports and collection of a module's tests, and all its tests (the cost
     of a survivor; a killed mutant stops at its first failing test)."""
 
     def timed(*cmd: str) -> float:
         t = time.monotonic()
-        subprocess.run([sys.executable, *cmd], cwd=_tree(0), env=env, capture_output=True)
+        subprocess.run([sys.executable, *cmd], cwd=tree, env=env, capture_output=True)
         return round(time.monotonic() - t, 2)
 
     out = {"python_start_s": timed("-c", "pass"),
            "third_party_imports_s": timed("-c", "import pytest, hypothesis, numpy, scipy.signal, "
                                                 "numba, pydantic")}  # fmt: skip
+    for n in (12, 120):  # the property tests alone (a survivor of most modules runs them)
+        env_n = {**env, "HIPEXO_PROPERTY_EXAMPLES": str(n)}
+        t = time.monotonic()
+        subprocess.run([sys.executable, *PYTEST.split(), P], cwd=tree, env=env_n,
+                       capture_output=True)  # fmt: skip
+        out[f"property_tests_{n}_examples_s"] = round(time.monotonic() - t, 2)
     for m in selected:
         out[m] = {"pytest_start_and_collect_s": timed(*PYTEST.split(), "--collect-only",
                                                       *MODULES[m]),
@@ -365,14 +374,16 @@ def main(argv: list[str] | None = None) -> int:
                              "timing": old.get("modules", {}).get(m, {}).get("timing", {})}
         return _print(report, old.get("run", {}))
     t0 = time.monotonic()
-    _copy_trees(args.workers)
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(_tree(0) / "src"),
            "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1"}
-    if args.measure:
-        out = _measure(selected, env)
+    if args.measure:  # in a copy of its own (a mutation run may be using the others)
+        tree = _copy_trees(1, "tree-measure")
+        out = _measure(selected, {**env, "PYTHONPATH": str(tree / "src")}, tree)
+        shutil.rmtree(tree)
         print(json.dumps(out, indent=1))
         (WORK / "measure.json").write_text(json.dumps(out, indent=1))
         return 0
+    _copy_trees(args.workers)
     # baseline: every focused test must pass unmutated, else each mutant would count as killed
     files = sorted({a for m in selected for a in MODULES[m] if a.startswith("tests/")})
     tb = time.monotonic()
