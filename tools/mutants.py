@@ -83,10 +83,13 @@ EQUIVALENT = {
     ("controller.py", "ramp = min(max(ramp, 0.0), 1.0)", "ramp = min(max(ramp, 0.0), 2.0)"):
         "the ramp 1 - (t - t0)/d exceeds 1 only when t < t0, and the ramp starts on a tick"
         " whose clock is good, so any later unfaulted tick has t >= t0",
-    ("controller.py", "legs[:, S.L_REJECT_RUN] = 0.0", "legs[:, S.L_REJECT_RUN] = -1.0"):
-        "after a reset the stride estimate is empty (no accepted stride, buffer position 0), so"
-        " the restart that a rejection run triggers changes nothing whether it comes after 3 or"
-        " 4 rejections, and the first accepted stride sets the run to 0",
+    **{("controller.py", "legs[:, S.L_REJECT_RUN] = 0.0", f"legs[:, S.L_REJECT_RUN] = {v}"):
+       "after a reset the stride estimate is empty (no accepted stride, buffer position 0), so"
+       " the restart that a rejection run triggers changes nothing whether it comes after 2, 3"
+       " or 4 rejections, and the first accepted stride sets the run to 0"
+       for v in ("-1.0", "1.0")},
+    ("controller.py", "shared[S.S_RAMP_PENDING] = 0.0", "shared[S.S_RAMP_PENDING] = -1.0"):
+        "the flag is only ever compared with 1.0: 0 and -1 both mean no ramp pending",
     ("controller.py", "if level * ramp > 0.0:", "if level * ramp >= 0.0:"):
         "with level x ramp = 0 the mutant evaluates the profile (finite, >= 0, as is any"
         " cross-fade of two profiles) and multiplies it by 0: the same +0.0 torque",

@@ -45,6 +45,11 @@ def test_leg_fault_latches_and_stops_both_legs_in_the_same_tick(walker, kwargs, 
     for _ in range(50):  # the condition clears; the fault stays
         assert np.all(_tick(w) == 0.0)
     assert list(w.c.fault) == [code, safety.OTHER_LEG]
+    # the reasons name each leg's own code: the right leg's (0, "r") and the left's (1, "l")
+    for leg in (0, "r", "right"):
+        assert f"(code {code}," in w.c.fault_reason(leg)
+    for leg in (1, "l", "left"):
+        assert f"(code {safety.OTHER_LEG}," in w.c.fault_reason(leg)
 
 
 @pytest.mark.parametrize(
@@ -53,6 +58,7 @@ def test_leg_fault_latches_and_stops_both_legs_in_the_same_tick(walker, kwargs, 
         (dict(remote=True), safety.REMOTE_STOP),
         (dict(beat=-1.0), safety.HEARTBEAT_LOSS),
         (dict(dt=-0.5), safety.CLOCK),
+        (dict(dt=0.0), safety.CLOCK),  # time standing still
     ],
 )
 def test_shared_faults_latch_on_both_legs(walker, kwargs, code):
