@@ -256,3 +256,14 @@ def test_a_profile_change_holds_through_a_clock_restart_and_reset(walker):
     w.k += 10**6
     rec = w.run(8.0)
     assert rec["tau"].max() == pytest.approx(0.06 * 65.3, rel=2e-3)
+
+
+def test_snapshot_before_the_first_tick_has_no_inputs_yet():
+    # a logger may snapshot before the loop's first tick: zero inputs and no time, not a crash
+    from hipexo.control.controller import Controller
+
+    snap = Controller().snapshot()
+    assert np.isnan(snap["t_s"])
+    for leg in "rl":
+        for name in ("measured_force_n", "hip_angle_rad", "grf_vertical_n"):
+            assert snap[f"{name}_{leg}"] == 0.0
