@@ -111,9 +111,9 @@ EQUIVALENT = {
     ("controller.py", "legs[:, S.L_FAULT_T] = 0.0", "legs[:, S.L_FAULT_T] = 1.0"):
         "the fault time is read (fault_reason) only while a fault is latched, and latching"
         " writes it first",
-    ("controller.py", "legs[:, S.L_LEVEL] = 0.0", "legs[:, S.L_LEVEL] = 1.0"):
-        "after reset_faults no stride is accepted, so the next tick writes level 0 before the"
-        " level is read (it is read only once the estimate is ready)",
+    **{("controller.py", "legs[:, S.L_LEVEL] = 0.0", f"legs[:, S.L_LEVEL] = {v}"):
+       "after reset_faults no stride is accepted, so the next tick writes level 0 before the"
+       " level is read (it is read only once the estimate is ready)" for v in ("1.0", "-1.0")},
     ("controller.py", "self.shared[S.S_RAMP_DUR] = max(float(duration_s), 0.0)",
      "self.shared[S.S_RAMP_DUR] = max(float(duration_s), -1.0)"):
         "the tick divides by max(duration, 1e-9), so a stored -1 or 0 both give 1e-9: the same"

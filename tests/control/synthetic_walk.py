@@ -36,9 +36,10 @@ class Walker:
         self.force = np.full(2, 20.0)
         self.angle = np.zeros(2)
         self.grf = np.zeros(2)
+        self.origin_s = 0.0  # the first contact is 0.2 s after it (a restarted clock moves it)
 
     def contacts(self, leg: int, until_s: float) -> np.ndarray:
-        first = 0.2 + leg * self.stride_s / 2
+        first = self.origin_s + 0.2 + leg * self.stride_s / 2
         return np.arange(first, until_s + self.stride_s, self.stride_s)
 
     def run(self, duration_s: float, grf_off: tuple[bool, bool] = (False, False), **tick) -> dict:

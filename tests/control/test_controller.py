@@ -203,8 +203,8 @@ def _ramped_down_then_reset(w, glitch):
     if glitch == "nan":  # the tick right after ramp_down has a broken time stamp
         w.c.tick(np.nan, np.zeros(2), w.force, w.angle, w.k + 1, False, w.t)
     rec = w.run(2.0)
-    if glitch == "restart":  # the device clock restarts: time goes back to 0
-        w.t = 0.0
+    if glitch == "restart":  # the device clock restarts (its zero may lie anywhere)
+        w.t = w.origin_s = -50.0
         w.run(0.01)
     assert np.all(w.c.fault == 10)  # safety.CLOCK on both legs
     w.c.reset_faults()
@@ -249,7 +249,7 @@ def test_a_profile_change_holds_through_a_clock_restart_and_reset(walker):
     w.run(7.0)
     w.c.set_profile(ProfileParams(magnitude_nm_per_kg=0.06))
     w.run(3.0)  # the fade is over: the new peak 0.06 x 65.3 Nm
-    w.t = 0.0
+    w.t = w.origin_s = -50.0  # the device clock restarts (its zero may lie anywhere)
     w.run(0.01)
     assert np.all(w.c.fault == 10)  # safety.CLOCK
     w.c.reset_faults()
