@@ -90,9 +90,15 @@ EQUIVALENT = {
        for v in ("-1.0", "1.0")},
     ("controller.py", "shared[S.S_RAMP_PENDING] = 0.0", "shared[S.S_RAMP_PENDING] = -1.0"):
         "the flag is only ever compared with 1.0: 0 and -1 both mean no ramp pending",
-    ("controller.py", "if level * ramp > 0.0:", "if level * ramp >= 0.0:"):
-        "with level x ramp = 0 the mutant evaluates the profile (finite, >= 0, as is any"
-        " cross-fade of two profiles) and multiplies it by 0: the same +0.0 torque",
+    **{("controller.py", "if level * ramp > 0.0:", m):
+       "level and ramp are >= 0, so at level x ramp = 0 the mutant evaluates the profile"
+       " (finite, >= 0, as is any cross-fade of two profiles) and multiplies it by 0: the same"
+       " +0.0 torque" for m in ("if level * ramp >= 0.0:", "if level * ramp > -1.0:")},
+    ("controller.py", "legs[i, S.L_FADE_DUR] = t_est if ready else 0.0",
+     "legs[i, S.L_FADE_DUR] = t_est if ready else -1.0"):
+        "a fade duration of -1 fails the gate `> 0` exactly as 0 does: no fade",
+    ("controller.py", "if w < 1.0:", "if w <= 1.0:"):
+        "at w = 1 the cross-fade gives 1 x tau + 0 x tau_old = tau exactly, as when skipped",
     ("controller.py", "legs[:, S.L_INTEG] = 0.0", "legs[:, S.L_INTEG] = 1.0"):
         "after reset_faults assistance is off (no accepted stride), so the next tick passes 0"
         " to the PID instead of the stored integral and stores 0 (or the fault branch does):"
@@ -104,10 +110,11 @@ EQUIVALENT = {
            _INPUTS.replace("np.zeros(2))", "np.zeros( 3))"))},
     ("controller.py", "shared[S.S_FADE_PENDING] = 0.0", "shared[S.S_FADE_PENDING] = -1.0"):
         "the flag is only ever compared with 1.0: 0 and -1 both mean no fade pending",
-    ("controller.py", "if legs[i, S.L_FADE_DUR] > 0.0:", "if legs[i, S.L_FADE_DUR] >= 0.0:"):
-        "a zero fade duration (set_profile before the estimate exists) with the fade's start"
-        " at or before the tick (or -inf after a reset, or NaN) gives w = +inf or NaN, so"
-        " `w < 1` is false and the new profile holds, as when the fade is skipped",
+    **{("controller.py", "if legs[i, S.L_FADE_DUR] > 0.0:", m):
+       "fade durations are >= 0; a zero one (set_profile before the estimate exists) with the"
+       " fade's start at or before the tick (or -inf after a reset, or NaN) gives w = +inf or"
+       " NaN, so `w < 1` is false and the new profile holds, as when the fade is skipped"
+       for m in ("if legs[i, S.L_FADE_DUR] >= 0.0:", "if legs[i, S.L_FADE_DUR] > -1.0:")},
     ("controller.py", "legs[:, S.L_FAULT_T] = 0.0", "legs[:, S.L_FAULT_T] = 1.0"):
         "the fault time is read (fault_reason) only while a fault is latched, and latching"
         " writes it first",

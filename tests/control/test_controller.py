@@ -267,3 +267,18 @@ def test_snapshot_before_the_first_tick_has_no_inputs_yet():
     for leg in "rl":
         for name in ("measured_force_n", "hip_angle_rad", "grf_vertical_n"):
             assert snap[f"{name}_{leg}"] == 0.0
+
+
+def test_a_profile_set_before_assistance_starts_applies_from_the_first_assisting_tick(walker):
+    # second method: a profile set 50 ms before the third accepted stride arms the leg gives the
+    # same torque, tick for tick, as a controller that had that profile from the start (there
+    # is no torque yet to cross-fade from)
+    new = ProfileParams(magnitude_nm_per_kg=0.06)
+    a, b = walker(), walker(ControllerConfig(profile=new))
+    rec_a = [a.run(3.45)]
+    a.c.set_profile(new)
+    rec_a.append(a.run(2.0))
+    rec_b = b.run(5.45)
+    tau_a = np.concatenate([r["tau"] for r in rec_a])
+    assert not rec_a[0]["assist"].any() and rec_a[1]["assist"][:, 0].any()
+    np.testing.assert_allclose(tau_a, rec_b["tau"], rtol=1e-12, atol=1e-15)

@@ -112,3 +112,18 @@ def test_reset_clears_and_restarts_the_stride_estimate(walker):
     # three new strides (~3.3 s) before assistance, then on again without faults
     on = rec["t"][rec["assist"][:, 0] > 0]
     assert on.size and on[0] - rec["t"][0] > 3.0 and not w.c.fault.any()
+
+
+def test_the_first_fault_keeps_its_code_and_time_when_others_follow(walker):
+    # latched means latched: a later, different fault (remote stop, then a clock fault) changes
+    # neither the code nor the time recorded for either leg
+    w = _assisting(walker)
+    _tick(w, force=[math.nan, 20.0])
+    t_fault = w.t
+    first = [safety.SENSOR_NAN, safety.OTHER_LEG]
+    assert list(w.c.fault) == first
+    _tick(w, remote=True)
+    _tick(w, dt=-0.5)
+    assert list(w.c.fault) == first
+    for leg in (0, 1):
+        assert w.c.fault_reason(leg).endswith(f"at t = {t_fault:.3f} s)")
