@@ -99,10 +99,10 @@ EQUIVALENT = {
         "a fade duration of -1 fails the gate `> 0` exactly as 0 does: no fade",
     ("controller.py", "if w < 1.0:", "if w <= 1.0:"):
         "at w = 1 the cross-fade gives 1 x tau + 0 x tau_old = tau exactly, as when skipped",
-    ("controller.py", "legs[:, S.L_INTEG] = 0.0", "legs[:, S.L_INTEG] = 1.0"):
-        "after reset_faults assistance is off (no accepted stride), so the next tick passes 0"
-        " to the PID instead of the stored integral and stores 0 (or the fault branch does):"
-        " the value set here is overwritten before it is ever read",
+    **{("controller.py", "legs[:, S.L_INTEG] = 0.0", f"legs[:, S.L_INTEG] = {v}"):
+       "after reset_faults assistance is off (no accepted stride), so the next tick passes 0"
+       " to the PID instead of the stored integral and stores 0 (or the fault branch does):"
+       " the value set here is overwritten before it is ever read" for v in ("1.0", "-1.0")},
     **{("controller.py", _INPUTS, m): "the inputs stored for snapshot() before the first tick:"
        " it reads only their entries 0 and 1, zeros in arrays of 2 or 3" for m in (
            _INPUTS.replace("(np.zeros(2), np.zeros(2)", "(np.zeros( 3), np.zeros(2)"),
@@ -115,9 +115,9 @@ EQUIVALENT = {
        " fade's start at or before the tick (or -inf after a reset, or NaN) gives w = +inf or"
        " NaN, so `w < 1` is false and the new profile holds, as when the fade is skipped"
        for m in ("if legs[i, S.L_FADE_DUR] >= 0.0:", "if legs[i, S.L_FADE_DUR] > -1.0:")},
-    ("controller.py", "legs[:, S.L_FAULT_T] = 0.0", "legs[:, S.L_FAULT_T] = 1.0"):
-        "the fault time is read (fault_reason) only while a fault is latched, and latching"
-        " writes it first",
+    **{("controller.py", "legs[:, S.L_FAULT_T] = 0.0", f"legs[:, S.L_FAULT_T] = {v}"):
+       "the fault time is read (fault_reason) only while a fault is latched, and latching"
+       " writes it first" for v in ("1.0", "-1.0")},
     **{("controller.py", "legs[:, S.L_LEVEL] = 0.0", f"legs[:, S.L_LEVEL] = {v}"):
        "after reset_faults no stride is accepted, so the next tick writes level 0 before the"
        " level is read (it is read only once the estimate is ready)" for v in ("1.0", "-1.0")},
