@@ -97,6 +97,10 @@ EQUIVALENT = {
     ("controller.py", "legs[i, S.L_FADE_DUR] = t_est if ready else 0.0",
      "legs[i, S.L_FADE_DUR] = t_est if ready else -1.0"):
         "a fade duration of -1 fails the gate `> 0` exactly as 0 does: no fade",
+    ("controller.py", "w = max(w, 0.0)", "w = max(w, -1.0)"):
+        "w < 0 needs a tick before the fade's start: the fade starts at a tick's own time,"
+        " later unfaulted ticks are later (a start on a faulted tick is followed by faulted"
+        " ticks until reset_faults, which ends the fade), and a faulted tick's torque is 0",
     ("controller.py", "if w < 1.0:", "if w <= 1.0:"):
         "at w = 1 the cross-fade gives 1 x tau + 0 x tau_old = tau exactly, as when skipped",
     **{("controller.py", "legs[:, S.L_INTEG] = 0.0", f"legs[:, S.L_INTEG] = {v}"):

@@ -167,3 +167,31 @@ def test_a_commanded_force_exactly_at_the_fuse_passes_and_a_hair_above_faults():
         c.tick(0.0, np.zeros(2), np.zeros(2), np.full(2, 1.0), 1, False, 0.0)
         assert c.fault.tolist() == codes
         assert c.desired_force_n.tolist() == ([5.0, 5.0] if codes[0] == 0 else [0.0, 0.0])
+
+
+def _armed_controller(**cfg):
+    """Both legs armed by hand: 3 accepted 1 s strides, the last heel strike at 1 s."""
+    from hipexo.control.controller import Controller
+
+    c = Controller(ControllerConfig(**cfg))
+    c.legs[:, S.L_N_ACC] = 3.0
+    c.legs[:, S.L_T_EST] = 1.0
+    c.legs[:, S.L_HS_T] = 1.0
+    return c
+
+
+def test_heel_strike_timeout_at_exactly_its_ratio_of_the_stride():
+    # ratio 1.5, T_est 1 s, last heel strike at 1 s: 2.5 - 1 = 1.5 exactly is missing, a hair
+    # earlier is not
+    for t, code in ((2.5, safety.NO_HEEL_STRIKE), (float(np.nextafter(2.5, 0.0)), safety.NONE)):
+        c = _armed_controller(stride_timeout_ratio=1.5)
+        c.tick(t, np.zeros(2), np.full(2, 20.0), np.zeros(2), 1, False, t)
+        assert c.fault.tolist() == [code, code]
+
+
+def test_a_fault_checked_earlier_in_the_tick_is_the_one_recorded():
+    # the load cell is checked before the heel-strike timeout: a NaN reading in the tick the
+    # timeout also expires is recorded as the NaN (on its leg), the timeout on the other
+    c = _armed_controller(stride_timeout_ratio=1.5)
+    c.tick(3.0, np.zeros(2), np.array([math.nan, 20.0]), np.zeros(2), 1, False, 3.0)
+    assert c.fault.tolist() == [safety.SENSOR_NAN, safety.NO_HEEL_STRIKE]
