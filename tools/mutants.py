@@ -88,8 +88,12 @@ EQUIVALENT = {
        " the restart that a rejection run triggers changes nothing whether it comes after 2, 3"
        " or 4 rejections, and the first accepted stride sets the run to 0"
        for v in ("-1.0", "1.0")},
-    ("controller.py", "shared[S.S_RAMP_PENDING] = 0.0", "shared[S.S_RAMP_PENDING] = -1.0"):
-        "the flag is only ever compared with 1.0: 0 and -1 both mean no ramp pending",
+    **{("controller.py", f"{o}shared[S.S_RAMP_PENDING] = 0.0", f"{o}shared[S.S_RAMP_PENDING] = -1.0"):
+       "the flag is only ever compared with 1.0: 0 and -1 both mean no ramp pending"
+       for o in ("", "self.")},
+    ("controller.py", "ramp = min(max(ramp, 0.0), 1.0)", "ramp = min(max(ramp, -1.0), 1.0)"):
+        "the ramp is used only through level x ramp > 0 (and inside it): a negative ramp fails"
+        " that gate exactly as 0 does",
     **{("controller.py", "if level * ramp > 0.0:", m):
        "level and ramp are >= 0, so at level x ramp = 0 the mutant evaluates the profile"
        " (finite, >= 0, as is any cross-fade of two profiles) and multiplies it by 0: the same"

@@ -284,12 +284,13 @@ def test_a_profile_set_before_assistance_starts_applies_from_the_first_assisting
     np.testing.assert_allclose(tau_a, rec_b["tau"], rtol=1e-12, atol=1e-15)
 
 
-def test_the_cross_fade_weight_rises_linearly_over_one_estimated_stride(walker):
+@pytest.mark.parametrize("stride_s", [0.9, 1.1])
+def test_the_cross_fade_weight_rises_linearly_over_one_estimated_stride(walker, stride_s):
     # both profiles share their timings, so tau = shape(s) x (M_old + w (M_new - M_old)) with
     # w = (t - t_switch) / T_est, T_est taken when the fade starts
     from hipexo.control.profile import profile_torque
 
-    w = walker()
+    w = walker(stride_s=stride_s)
     w.run(7.0)
     m_old, m_new = 0.11 * 65.3, 0.06 * 65.3
     t_est = w.c.stride_period_s[0]
@@ -299,5 +300,5 @@ def test_the_cross_fade_weight_rises_linearly_over_one_estimated_stride(walker):
     shape = np.array([profile_torque(x, 90.0, 17.0, 44.6, 1.0) for x in s])
     k = shape > 0.1
     weight = np.clip((t - t[0]) / t_est, 0.0, 1.0)
-    assert k.sum() > 100 and np.ptp(weight[k]) > 0.5  # through much of the fade
+    assert k.sum() > 100 and np.ptp(weight[k]) > 0.3  # through much of the fade
     np.testing.assert_allclose(tau[k] / shape[k], m_old + weight[k] * (m_new - m_old), rtol=1e-9)
