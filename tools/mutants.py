@@ -278,7 +278,7 @@ def _skip_decorators(db: Path, source: Path) -> None:
 
 def _forget_survivors(db: Path) -> None:
     con = sqlite3.connect(db)
-    con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
+    con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED' OR output = 'timeout'")
     con.commit()
     con.close()
 
@@ -373,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="mutants tested in parallel")
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
     ap.add_argument("--recheck", action="store_true",
-                    help="test the survivors of earlier runs again (after adding tests)")
+                    help="test the survivors and timeouts of earlier runs again (after new tests)")
     ap.add_argument("--report", action="store_true", help="only list what the sessions hold")
     ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
     ap.add_argument("--measure", action="store_true",
@@ -393,7 +393,8 @@ def main(argv: list[str] | None = None) -> int:
         return _print(report, old.get("run", {}))
     t0 = time.monotonic()
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(_tree(0) / "src"),
-           "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1"}
+           "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1",
+           "HIPEXO_PROPERTY_NO_SHRINK": "1"}
     if args.measure:  # in a copy of its own (a mutation run may be using the others)
         tree = _copy_trees(1, "tree-measure")
         out = _measure(selected, {**env, "PYTHONPATH": str(tree / "src")}, tree)

@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from tick_driver import DT, STRIDE_S, Rig, assisting_rig
 
@@ -22,8 +22,12 @@ from hipexo.control.controller import Controller
 
 # Bounded and deterministic for CI; `make mutants` lowers the count (interpreted, per mutant).
 EXAMPLES = int(os.environ.get("HIPEXO_PROPERTY_EXAMPLES", "120"))
+# `make mutants` only needs to know that a property fails: shrinking the failing example (for a
+# person reading it) can take minutes interpreted, and would count the mutant as a timeout
+SHRINK = () if os.environ.get("HIPEXO_PROPERTY_NO_SHRINK") else (Phase.shrink, Phase.explain)
 PROPS = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
-                 suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
+                 suppress_health_check=[HealthCheck.too_slow],
+                 phases=(Phase.explicit, Phase.reuse, Phase.generate, Phase.target, *SHRINK))  # fmt: skip
 BASE = assisting_rig()
 CFG = ControllerConfig()
 NONFINITE = st.sampled_from([math.nan, math.inf, -math.inf])
