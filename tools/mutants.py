@@ -276,9 +276,11 @@ def _skip_decorators(db: Path, source: Path) -> None:
     con.close()
 
 
-def _forget_survivors(db: Path) -> None:
+def _forget(db: Path, survivors: bool = True) -> None:
+    """Drop the timeouts (and the survivors) from a session so that they are tested again."""
     con = sqlite3.connect(db)
-    con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED' OR output = 'timeout'")
+    con.execute("DELETE FROM work_results WHERE output = 'timeout'"
+                + (" OR test_outcome = 'SURVIVED'" if survivors else ""))
     con.commit()
     con.close()
 
@@ -374,6 +376,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
     ap.add_argument("--recheck", action="store_true",
                     help="test the survivors and timeouts of earlier runs again (after new tests)")
+    ap.add_argument("--timeouts", action="store_true", help="test the timeouts again")
     ap.add_argument("--report", action="store_true", help="only list what the sessions hold")
     ap.add_argument("--examples", type=int, default=12, help="hypothesis examples per property")
     ap.add_argument("--measure", action="store_true",
@@ -419,8 +422,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for module in selected:
             config, db = _session(module, args.timeout_s, urls)
-            if args.recheck:
-                _forget_survivors(db)
+            if args.recheck or args.timeouts:
+                _forget(db, survivors=args.recheck)
             before, ts = _done(db), time.monotonic()
             left = t_end - time.monotonic()
             if left > 0:
