@@ -42,7 +42,7 @@ clean:
 # dependency of make test), in copies under .mutants/ with MUTANTS_WORKERS parallel workers,
 # bounded by MUTANTS_BUDGET_S seconds (a rerun continues what is pending; sessions are kept per
 # module source); prints killed/survived/equivalent/timeout, every survivor and a markdown table.
-MUTANTS_BUDGET_S ?= 2400
+MUTANTS_BUDGET_S ?= 3600
 MUTANTS_WORKERS ?= 2
 mutants: $(STAMP)
 	$(BIN)/python -m pip install --quiet 'cosmic-ray>=8.4'

@@ -370,7 +370,7 @@ def _measure(selected: list[str], env: dict, tree: Path) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget-s", type=float, default=1800.0, help="total time for exec")
+    ap.add_argument("--budget-s", type=float, default=3600.0, help="total time for exec")
     ap.add_argument("--timeout-s", type=float, default=120.0, help="per mutant")
     ap.add_argument("--workers", type=int, default=2, help="mutants tested in parallel")
     ap.add_argument("--only", nargs="*", default=None, help="module file names to run")
@@ -384,16 +384,13 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     WORK.mkdir(exist_ok=True)
     selected = [m for m in MODULES if not args.only or Path(m).name in args.only]
-    if args.report:
-        old = json.loads((WORK / "report.json").read_text()) if (WORK / "report.json").exists() \
-            else {}  # fmt: skip
+    if args.report:  # what the sessions hold (the timings belong to runs: see their output)
         report = {}
         for m in selected:
             dbs = sorted(WORK.glob(f"{Path(m).stem}-*.sqlite"))
             if dbs:
-                report[m] = {**_outcomes(dbs[-1], m),
-                             "timing": old.get("modules", {}).get(m, {}).get("timing", {})}
-        return _print(report, old.get("run", {}))
+                report[m] = {**_outcomes(dbs[-1], m), "timing": {}}
+        return _print(report, {})
     t0 = time.monotonic()
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(_tree(0) / "src"),
            "HIPEXO_PROPERTY_EXAMPLES": str(args.examples), "PYTHONDONTWRITEBYTECODE": "1",
