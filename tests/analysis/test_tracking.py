@@ -8,6 +8,7 @@ from hipexo.analysis.tracking import (
     end_timing_fall_fit,
     end_timing_threshold,
     oscillation_level,
+    oscillation_levels,
     profile_rmse,
     tracking_metrics,
     within_stride_rmse,
@@ -173,3 +174,198 @@ def test_log_heel_strikes_use_the_20_n_contact_threshold():
     m = log_tracking_metrics(signals, 70.0, legs="r")["r"]
     assert m["strides"] == hs.size - 1
     assert m["actual_end_timing_pct"] == pytest.approx(44.6, abs=0.2)
+
+
+def test_strides_from_the_first_to_the_last_sample_all_count():
+    # heel strikes at 0, 1, 2, 3 s and a record from exactly 0 to 3 s: three complete strides,
+    # each with a 30 Hz error of amplitude 1 (energy 1^2 x 1 s / 2 x the filter's gain)
+    t = np.arange(3001) / 1000.0
+    hs = np.array([0.0, 1.0, 2.0, 3.0])
+    e = np.sin(2 * np.pi * 30.0 * t)
+    levels = oscillation_levels(t, e, hs)
+    assert levels == pytest.approx(np.full(3, 0.5 * _butterworth_energy_gain(30.0, 10.0)), rel=0.02)
+    assert complete_strides(t, np.ones(t.size, bool), hs).tolist() == [True] * 3
+    m = tracking_metrics(t, e, np.zeros(t.size), hs, 70.0)
+    assert m["strides"] == 3 and m["oscillation_level"] == pytest.approx(levels.mean())
+
+
+def test_no_strides_is_a_clear_error():
+    for f in (within_stride_rmse, between_stride_rmse, profile_rmse):
+        with pytest.raises(InputError, match="no strides"):
+            f(np.zeros((0, 101)), np.zeros((0, 101)))
+
+
+@pytest.mark.parametrize("peak_nm", [0.5, 7.0])
+def test_errors_in_pct_of_a_peak_below_and_above_1_nm(peak_nm):
+    # a constant error of 10 % of the peak is 10 % whatever the peak's size
+    t = np.arange(0, 6.0, 1e-3)
+    hs = np.arange(0.05, 6.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, peak_nm) for s in pct])
+    m = tracking_metrics(t, desired + 0.1 * peak_nm, desired, hs, 70.0)
+    assert m["within_stride_rmse_pct"] == pytest.approx(10.0, rel=1e-3)
+    assert m["between_stride_rmse_pct"] == pytest.approx(10.0, rel=1e-3)
+
+
+def test_errors_in_pct_of_a_zero_profile_are_undefined():
+    t = np.arange(0, 6.0, 1e-3)
+    hs = np.arange(0.05, 6.0, 1.1)
+    m = tracking_metrics(t, np.full(t.size, 0.3), np.zeros(t.size), hs, 70.0)
+    assert m["within_stride_rmse_nm"] == pytest.approx(0.3) and np.isnan(m["within_stride_rmse_pct"])
+
+
+def test_strides_that_start_before_or_end_after_the_record_are_left_out():
+    # heel strikes at -0.5, 0.5, 1.5, 2.5, 3.5 s and a record of 0-3 s: strides 0.5-1.5 and
+    # 1.5-2.5 s lie inside, the first starts before it and the last ends after it
+    t = np.arange(3001) / 1000.0
+    hs = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    ok = np.ones(t.size, bool)
+    ok[(t > 1.0) & (t < 1.1)] = False  # the first inside stride is not all ok
+    assert complete_strides(t, ok, hs).tolist() == [False, True]
+    assert oscillation_levels(t, np.sin(2 * np.pi * 30.0 * t), hs).size == 2
+
+
+def _walk(peak_nm=7.0, end=44.6, duration_s=12.0):
+    t = np.arange(0, duration_s, 1e-3)
+    hs = np.arange(0.05, duration_s, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    return t, hs, np.array([profile_torque(s, 90.0, 17.0, end, peak_nm) for s in pct])
+
+
+def test_perfect_tracking_delivers_the_programmed_timing_by_both_rules():
+    # fall-fit: the programmed end 44.6 %; 5 % rule: peak + F acos(-0.9) / pi (F = 27.6 %)
+    t, hs, desired = _walk()
+    m = tracking_metrics(t, desired, desired, hs, 70.0)
+    assert m["actual_end_timing_pct"] == pytest.approx(44.6, abs=0.2)
+    rule = 17.0 + 27.6 * np.arccos(-0.9) / np.pi
+    assert m["actual_end_timing_threshold_pct"] == pytest.approx(rule, abs=0.2)
+    assert m["actual_peak_magnitude_nm_per_kg"] == pytest.approx(7.0 / 70.0, rel=1e-3)
+    assert m["peak_actual_torque_nm"] == m["peak_desired_torque_nm"] == pytest.approx(7.0, rel=1e-3)
+
+
+def test_oscillation_rms_pct_of_a_15_hz_error_with_the_default_filter():
+    # error A sin(2 pi 15 t), A = 10 % of the 7 Nm peak, 33 half periods per 1.1 s stride (so
+    # each stride holds exactly A^2 T / 2): high-passed RMS = A / sqrt(2) x the amplitude gain
+    # of the default filter (10 Hz, 4th order, zero lag: 0.926 in energy at 15 Hz; 9 or 11 Hz,
+    # 3rd or 5th order give 0.967, 0.851, 0.845, 0.966)
+    t, hs, desired = _walk()
+    amp = 0.7
+    m = tracking_metrics(t, desired + amp * np.sin(2 * np.pi * 15.0 * t), desired, hs, 70.0)
+    energy_gain = _butterworth_energy_gain(15.0, 10.0)
+    assert m["oscillation_rms_pct"] == pytest.approx(100 * amp / np.sqrt(2) * np.sqrt(energy_gain) / 7.0, rel=0.005)
+    assert m["oscillation_level"] == pytest.approx(amp**2 / 2 * energy_gain * 1.1, rel=0.01)
+
+
+def test_a_cutoff_above_nyquist_names_both_frequencies():
+    t = np.arange(1000) / 1000.0  # 1 kHz: Nyquist 500 Hz
+    with pytest.raises(InputError, match="cutoff 600.0 Hz must be below the Nyquist frequency 500 Hz"):
+        oscillation_level(t, np.zeros(t.size), np.array([0.0, 0.5]), cutoff_hz=600.0)
+
+
+def test_highpass_default_is_10_hz_and_cutoffs_up_to_nyquist():
+    # at its cutoff a zero-lag Butterworth passes half the amplitude (|H|^2 = 1/2, applied twice)
+    from hipexo.analysis.tracking import highpass
+
+    t = np.arange(4000) / 1000.0
+    y = highpass(t, np.sin(2 * np.pi * 10.0 * t))
+    assert np.max(np.abs(y[1000:3000])) == pytest.approx(0.5, rel=0.01)
+    # 4th order: at 5 Hz the amplitude gain is 1 / (1 + 2^8) (3rd: 1 / 65, 5th: 1 / 1025)
+    y5 = highpass(t, np.sin(2 * np.pi * 5.0 * t))
+    assert np.max(np.abs(y5[1000:3000])) == pytest.approx(1 / 257, rel=0.02)
+    assert np.all(np.isfinite(highpass(t, np.zeros(t.size), cutoff_hz=499.0)))
+    with pytest.raises(InputError, match="Nyquist"):
+        highpass(t, np.zeros(t.size), cutoff_hz=501.0)
+    half = np.arange(100) * 0.5  # 2 Hz exactly: a cutoff at the 1 Hz Nyquist frequency fails
+    with pytest.raises(InputError, match="Nyquist frequency 1 Hz"):
+        highpass(half, np.zeros(half.size), cutoff_hz=1.0)
+
+
+def test_highpass_counts_missing_samples_as_zero_error():
+    from hipexo.analysis.tracking import highpass
+
+    t = np.arange(2000) / 1000.0
+    x = np.zeros(t.size)
+    x[500:700] = np.nan
+    x[900] = np.inf
+    assert np.all(highpass(t, x) == 0.0)
+
+
+def test_oscillation_level_without_a_stride_inside_the_record_is_a_clear_error():
+    t = np.arange(1000) / 1000.0
+    with pytest.raises(InputError, match="no complete stride"):
+        oscillation_level(t, np.zeros(t.size), np.array([0.5, 1.5]))
+
+
+def test_oscillation_level_of_a_single_stride():
+    t = np.arange(2001) / 1000.0
+    e = np.sin(2 * np.pi * 30.0 * t)
+    assert oscillation_level(t, e, np.array([0.5, 1.5])) == pytest.approx(
+        0.5 * _butterworth_energy_gain(30.0, 10.0), rel=0.02)  # fmt: skip
+
+
+def test_end_timing_of_a_fall_that_wraps_past_100_pct():
+    # onset 50, peak 80, end 10 %: the fall crosses the stride's end; timings are counted from
+    # the peak's stride, so the end reads 110 % and the 5 % rule 80 + 30 acos(-0.9) / pi
+    curve = np.array([profile_torque(s, 50.0, 80.0, 10.0, 7.0) for s in np.linspace(0, 100, 1001)])
+    assert end_timing_fall_fit(curve) == pytest.approx(110.0, abs=0.05)
+    assert end_timing_threshold(curve) == pytest.approx(80.0 + 30.0 * np.arccos(-0.9) / np.pi, abs=0.05)
+
+
+def test_no_end_timing_without_a_positive_peak_and_each_level_on_its_own():
+    from hipexo.analysis.tracking import _crossings_after_peak
+
+    for level_nm in (0.0, -0.5, -2.0):
+        assert np.isnan(end_timing_threshold(np.full(101, level_nm)))
+    pct = np.linspace(0, 100, 101)
+    assert np.isnan(end_timing_threshold(np.interp(pct, [0, 50, 60], [0.0, 0.0, -1.0])))
+    # a small positive peak (0.5 Nm) has a timing: 0.025 Nm is crossed at 50 + 10 x 0.95 %
+    small = np.interp(pct, [0, 50, 60, 100], [0.5, 0.5, 0.0, 0.0])
+    assert end_timing_threshold(small) == pytest.approx(59.5, abs=1e-9)
+    # a curve that falls to 30 % of its peak only: no 5 % crossing, but a 50 % one (at 75 %)
+    curve = np.interp(np.linspace(0, 100, 101), [0, 50, 100], [10.0, 10.0, 3.0])
+    peak_pct, cross = _crossings_after_peak(curve, np.array([0.05, 0.5]))
+    assert np.isnan(cross[0]) and cross[1] == pytest.approx(50 + 50 * 5 / 7, abs=1e-9)
+
+
+def test_log_heel_strikes_from_a_100_hz_grf_are_interpolated_between_samples():
+    # second method: the metrics from the log's GRF equal those from the true heel strikes,
+    # which lie halfway between the 10 ms samples (GRF linear through 20 N around each)
+    from hipexo.analysis.tracking import log_tracking_metrics
+
+    t = np.arange(0, 12.0, 0.01)
+    hs = np.arange(0.055, 12.0, 1.1)
+    pct = np.interp(t, hs, np.arange(hs.size) * 100.0) % 100.0
+    d = t - hs[np.argmin(np.abs(t[:, None] - hs[None, :]), axis=1)]  # to the nearest one
+    grf = np.where((d >= -0.01) & (d <= 0.66), np.clip(20.0 + 2000.0 * d, 0.0, 800.0), 0.0)
+    desired = np.array([profile_torque(s, 90.0, 17.0, 44.6, 7.0) for s in pct])
+    actual = np.array([profile_torque(s, 90.0, 17.0, 47.0, 7.5) for s in pct])
+    sig = {"t_s": t, "desired_torque_nm_r": desired, "actual_torque_nm_r": actual,
+           "grf_vertical_n_r": grf}
+    from_grf = log_tracking_metrics(sig, 70.0, legs="r")["r"]
+    truth = log_tracking_metrics(sig, 70.0, heel_strikes_s={"r": hs}, legs="r")["r"]
+    assert from_grf["strides"] == truth["strides"] == hs.size - 1
+    for k in ("within_stride_rmse_nm", "profile_rmse_nm", "actual_end_timing_pct"):
+        assert from_grf[k] == pytest.approx(truth[k], rel=1e-6)
+
+
+def test_threshold_crossing_by_hand_on_a_kinked_and_a_plateaued_curve():
+    pct = np.linspace(0, 100, 101)
+    # 10 Nm to 50 %, straight down to 0.2 Nm at 60 %, flat after: 0.5 Nm (5 %) is crossed at
+    # 50 + 10 x 9.5 / 9.8 %, between the samples at 59 and 60 %
+    kinked = np.interp(pct, [0, 50, 60, 100], [10.0, 10.0, 0.2, 0.2])
+    assert end_timing_threshold(kinked) == pytest.approx(50 + 10 * 9.5 / 9.8, abs=1e-9)
+    # down to exactly 0.5 Nm at 60 %, flat to 70 %, then to 0: first *below* 5 % just after 70 %
+    plateau = np.interp(pct, [0, 50, 60, 70, 80, 100], [10.0, 10.0, 0.5, 0.5, 0.0, 0.0])
+    assert end_timing_threshold(plateau) == pytest.approx(70.0, abs=1e-9)
+
+
+def test_metrics_keep_only_the_strides_inside_the_record():
+    # heel strikes 1 s apart from -0.5 to 3.5 s, record 0-3 s: the two strides inside count,
+    # each 1 s long; a 30 Hz error of 10 % of a constant 7 Nm desired torque
+    t = np.arange(3001) / 1000.0
+    hs = np.array([-0.5, 0.5, 1.5, 2.5, 3.5])
+    desired = np.full(t.size, 7.0)
+    m = tracking_metrics(t, desired + 0.7 * np.sin(2 * np.pi * 30.0 * t), desired, hs, 70.0)
+    gain = np.sqrt(_butterworth_energy_gain(30.0, 10.0))
+    assert m["strides"] == 2
+    assert m["oscillation_rms_pct"] == pytest.approx(10.0 / np.sqrt(2) * gain, rel=0.02)

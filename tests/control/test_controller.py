@@ -184,12 +184,121 @@ def test_diagnostic_counters_count_ticks_and_heel_strikes(walker):
     assert list(w.c.legs[:, S.L_N_HS]) == [5.0, 4.0]
 
 
-def test_a_negative_ramp_duration_is_stored_as_zero():
+def test_a_negative_ramp_duration_stops_like_a_zero_one(walker):
+    # the contract: a duration below zero is a duration of zero (torque off from the second tick)
+    w = walker()
+    w.run(7.0)
+    w.c.ramp_down(-1.0)
+    rec = w.run(1.2)
+    assert rec["tau"][0, 0] > 0.0 and np.all(rec["tau"][1:] == 0.0) and not w.c.fault.any()
+
+
+PEAK_NM = 0.11 * 65.3  # the default profile's peak: magnitude x body mass
+
+
+def _ramped_down_then_reset(w, glitch):
+    """Assisting, ramp_down(0.5), a clock fault (`glitch`), reset_faults, 8 s of walking."""
+    w.run(7.0)
+    w.c.ramp_down(0.5)
+    if glitch == "nan":  # the tick right after ramp_down has a broken time stamp
+        w.c.tick(np.nan, np.zeros(2), w.force, w.angle, w.k + 1, False, w.t)
+    rec = w.run(2.0)
+    if glitch == "restart":  # the device clock restarts (its zero may lie anywhere)
+        w.t = w.origin_s = -50.0
+        w.run(0.01)
+    assert np.all(w.c.fault == 10)  # safety.CLOCK on both legs
+    w.c.reset_faults()
+    w.k += 10**6
+    return rec, w.run(8.0)
+
+
+@pytest.mark.parametrize("glitch", ["restart", "nan"])
+def test_a_ramp_down_stays_in_force_through_a_clock_fault_and_reset_until_resume(walker, glitch):
+    # ramp_down is the experimenter's clean stop; only resume() undoes it. A clock fault and
+    # reset_faults (time restarting below the ramp's start, or the ramp started on a NaN stamp)
+    # used to bring full assistance back after 3 strides.
+    w = walker()
+    before, after = _ramped_down_then_reset(w, glitch)
+    assert np.all(after["tau"] == 0.0) and not after["assist"].any()
+    assert not w.c.fault.any() and np.all(after["force"] > 0)  # still transparent, no fault
+    w.c.resume()
+    rec = w.run(3.0)
+    assert rec["tau"][rec["t"] > rec["t"][0] + 1.2].max() == pytest.approx(PEAK_NM, rel=2e-3)
+
+
+@pytest.mark.parametrize("bad", [0, 1, 2])
+def test_each_input_must_be_a_right_left_pair_on_its_own(bad):
+    # one input of the wrong shape is enough: three values would be read as (right, left)
+    # silently, one value would fail inside the compiled tick
     from hipexo.control import state as S
     from hipexo.control.controller import Controller
 
-    c = Controller()
-    c.ramp_down(-1.0)
-    assert c.shared[S.S_RAMP_DUR] == 0.0 and c.shared[S.S_RAMP_PENDING] == 1.0
-    c.ramp_down(0.25)
-    assert c.shared[S.S_RAMP_DUR] == 0.25
+    for wrong in (np.zeros(3), np.zeros(1), np.zeros((2, 1))):
+        inputs = [np.zeros(2), np.full(2, 20.0), np.zeros(2)]
+        inputs[bad] = wrong
+        c = Controller()
+        with pytest.raises(ValueError, match="right, left"):
+            c.tick(0.0, *inputs, 0, False, 0.0)
+        assert c.shared[S.S_N_TICKS] == 0.0  # no tick ran
+
+
+def test_a_profile_change_holds_through_a_clock_restart_and_reset(walker):
+    # set_profile's cross-fade is timed on the clock: after the device clock restarts (a clock
+    # fault, reset_faults) its start lay in the new clock's future and the old profile came back
+    w = walker()
+    w.run(7.0)
+    w.c.set_profile(ProfileParams(magnitude_nm_per_kg=0.06))
+    w.run(3.0)  # the fade is over: the new peak 0.06 x 65.3 Nm
+    w.t = w.origin_s = -50.0  # the device clock restarts (its zero may lie anywhere)
+    w.run(0.01)
+    assert np.all(w.c.fault == 10)  # safety.CLOCK
+    w.c.reset_faults()
+    w.k += 10**6
+    rec = w.run(8.0)
+    assert rec["tau"].max() == pytest.approx(0.06 * 65.3, rel=2e-3)
+
+
+def test_snapshot_before_the_first_tick_has_no_inputs_yet():
+    # a logger may snapshot before the loop's first tick: zero inputs and no time, not a crash
+    from hipexo.control.controller import Controller
+
+    snap = Controller().snapshot()
+    assert np.isnan(snap["t_s"])
+    for leg in "rl":
+        for name in ("measured_force_n", "hip_angle_rad", "grf_vertical_n"):
+            assert snap[f"{name}_{leg}"] == 0.0
+
+
+def test_a_profile_set_before_assistance_starts_applies_from_the_first_assisting_tick(walker):
+    # second method: a profile set 50 ms before the third accepted stride arms the leg gives the
+    # same torque, tick for tick, as a controller that had that profile from the start (there
+    # is no torque yet to cross-fade from)
+    new = ProfileParams(magnitude_nm_per_kg=0.06)
+    a, b = walker(), walker(ControllerConfig(profile=new))
+    rec_a = [a.run(3.45)]
+    a.c.set_profile(new)
+    rec_a.append(a.run(2.0))
+    rec_b = b.run(5.45)
+    tau_a = np.concatenate([r["tau"] for r in rec_a])
+    assert not rec_a[0]["assist"].any() and rec_a[1]["assist"][:, 0].any()
+    np.testing.assert_allclose(tau_a, rec_b["tau"], rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("stride_s", [0.9, 1.1])
+def test_the_cross_fade_weight_rises_linearly_over_one_estimated_stride(walker, stride_s):
+    # both profiles share their timings, so tau = shape(s) x (M_old + w (M_new - M_old)) with
+    # w = (t - t_switch) / T_est, T_est taken when the fade starts
+    from hipexo.control.profile import profile_torque
+
+    w = walker(stride_s=stride_s)
+    w.run(7.0)
+    m_old, m_new = 0.11 * 65.3, 0.06 * 65.3
+    t_est = w.c.stride_period_s[0]
+    w.c.set_profile(ProfileParams(magnitude_nm_per_kg=0.06))
+    rec = w.run(t_est)
+    t, s, tau = rec["t"], rec["pct"][:, 0], rec["tau"][:, 0]
+    shape = np.array([profile_torque(x, 90.0, 17.0, 44.6, 1.0) for x in s])
+    k = shape > 0.1
+    weight = np.clip((t - t[0]) / t_est, 0.0, 1.0)
+    assert k.sum() > 100 and np.ptp(weight[k]) > 0.3  # through much of the fade
+    np.testing.assert_allclose(tau[k] / shape[k], m_old + weight[k] * (m_new - m_old), rtol=1e-9)
