@@ -174,31 +174,41 @@ def adaptation_defaults(device: str | None, adaptation: str | None,
     return adaptation, prior
 
 
+def session_plan(s: dict, mass_kg: float):
+    """(space, loop config, optimiser) of a session's settings `s` for a wearer of `mass_kg`:
+    the magnitude ceiling is the device's (fuse x lever / mass) or a lower `--mag-max`."""
+    from hipexo.optimize import make_optimizer
+    from hipexo.optimize.bouts import BoutPolicy
+    from hipexo.optimize.drift import DriftModel
+    from hipexo.optimize.loop import LoopConfig
+    from hipexo.optimize.space import device_ceiling_nm_per_kg
+
+    ceiling = device_ceiling_nm_per_kg(mass_kg)
+    if s["mag_max"] is not None:
+        if s["mag_max"] > ceiling + 1e-12:
+            raise InputError(f"--mag-max {s['mag_max']:g} Nm/kg is above the device ceiling {ceiling:.3g} Nm/kg")
+        ceiling = s["mag_max"]
+    space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
+    cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
+                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
+                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
+    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on",
+                         adaptation=s["adaptation"])
+    return space, cfg, opt
+
+
 def _virtual(s: dict, folder: Path, rows: list[dict]) -> dict:
     from threadpoolctl import threadpool_limits
 
-    from hipexo.optimize import make_optimizer, store
-    from hipexo.optimize.bouts import BoutPolicy
-    from hipexo.optimize.drift import DriftModel
-    from hipexo.optimize.loop import LoopConfig, run_session
+    from hipexo.optimize import store
+    from hipexo.optimize.loop import run_session
     from hipexo.optimize.report import convergence_figure, session_summary
-    from hipexo.optimize.space import device_ceiling_nm_per_kg
     from hipexo.optimize.virtual import VirtualSource
 
     p = _participant(s["participant"], s["cohort_seed"])
     if s.get("mass") is not None:
         raise InputError("--mass applies to live mode; a virtual participant has its own mass")
-    ceiling = s["mag_max"] if s["mag_max"] is not None else device_ceiling_nm_per_kg(p.base.body_mass_kg)
-    if s["mag_max"] is not None and s["mag_max"] > device_ceiling_nm_per_kg(p.base.body_mass_kg) + 1e-12:
-        raise InputError(f"--mag-max {s['mag_max']:g} Nm/kg is above the device ceiling "
-                         f"{device_ceiling_nm_per_kg(p.base.body_mass_kg):.3g} Nm/kg")
-    space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
-    cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
-                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
-    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
-    if s["optimizer"] == "bo" and s["adaptation"] == "none":
-        opt.drift = False
+    space, cfg, opt = session_plan(s, p.base.body_mass_kg)
     source = VirtualSource(p, s["seed"])
     store.write_session(folder, {**s, "space": space.describe(), "simulated": True,
                                  "label": D.SIMULATED_LABEL})

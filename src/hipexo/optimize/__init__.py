@@ -13,10 +13,12 @@ from hipexo.errors import InputError
 OPTIMIZERS = ("cma", "bo", "grid", "random")
 
 
-def make_optimizer(name: str, space, seed: int = 0, prior: bool = True, **options):
+def make_optimizer(name: str, space, seed: int = 0, prior: bool = True,
+                   adaptation: str | None = None, **options):
     """The optimiser called `name` (see OPTIMIZERS) over `space`; `options` go to its class.
     `prior`: CMA-ES and BO start from the population prior (`hipexo.optimize.prior`); the
-    baselines never use it."""
+    baselines never use it. `adaptation` (the session's, `hipexo.optimize.loop.ADAPTATION`):
+    with "none" BO has no time input, as the session models no drift."""
     from hipexo.optimize.baselines import Grid, RandomSearch
     from hipexo.optimize.bayes import BayesOpt
     from hipexo.optimize.cmaes import CmaEs
@@ -24,7 +26,7 @@ def make_optimizer(name: str, space, seed: int = 0, prior: bool = True, **option
     if name == "cma":
         return CmaEs(space, seed, **{"start": "prior" if prior else "centre", **options})
     if name == "bo":
-        return BayesOpt(space, seed, **{"prior": bool(prior), **options})
+        return BayesOpt(space, seed, **{"prior": bool(prior), "drift": adaptation != "none", **options})
     if name == "grid":
         return Grid(space, seed)
     if name == "random":

@@ -80,9 +80,7 @@ def run_task(task: Task) -> dict:
         cfg = LoopConfig(budget_s=budget, policy=BoutPolicy("fixed" if grid else task.policy, bout),
                          adaptation=task.adaptation, remeasure_every=task.remeasure_every)
         opt = make_optimizer(task.optimizer, space, task.seed, prior=task.prior,
-                             **task.extra.get(task.optimizer, {}))
-        if task.optimizer == "bo" and task.adaptation == "none":
-            opt.drift = False
+                             adaptation=task.adaptation, **task.extra.get(task.optimizer, {}))
         rows, _ = run_session(space, opt, VirtualSource(p, task.seed), cfg)
         achievable = p.achievable_change_pct()
         paper = p.paper_best_change_pct()

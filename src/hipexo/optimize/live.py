@@ -202,13 +202,10 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     """A live session (settings dict of `hipexo optimize`); returns the JSON summary."""
     from hipexo.commands.common import jsonable
     from hipexo.commands.configs import build_configs
-    from hipexo.commands.optimize import _participant, _space
-    from hipexo.optimize import make_optimizer, store
-    from hipexo.optimize.bouts import BoutPolicy
-    from hipexo.optimize.drift import DriftModel
-    from hipexo.optimize.loop import LoopConfig, run_session
+    from hipexo.commands.optimize import _participant, session_plan
+    from hipexo.optimize import store
+    from hipexo.optimize.loop import run_session
     from hipexo.optimize.report import convergence_figure, session_summary
-    from hipexo.optimize.space import device_ceiling_nm_per_kg
     from hipexo.runtime import shared as M
     from hipexo.runtime.session import SessionSpec
     from hipexo.runtime.supervisor import result_dict, supervise
@@ -225,23 +222,12 @@ def run_live(s: dict, folder: Path, rows: list[dict]) -> dict:
     if kind == "twin" and s.get("mass") is not None:
         raise InputError("--mass: the twin's breaths come from --participant, who has a mass")
     mass = participant.base.body_mass_kg if participant is not None else (s.get("mass") or D.BODY_MASS_KG)
-    ceiling = device_ceiling_nm_per_kg(mass)
-    if s["mag_max"] is not None:
-        if s["mag_max"] > ceiling + 1e-12:
-            raise InputError(f"--mag-max {s['mag_max']:g} Nm/kg is above the device ceiling {ceiling:.3g} Nm/kg")
-        ceiling = s["mag_max"]
-    space = _space(s["params"], s["bounds"], s["fixed"], ceiling, grid=s["optimizer"] == "grid")
-    cfg = LoopConfig(budget_s=s["budget_s"], policy=BoutPolicy(s["bout_policy"], s["bout_s"]),
-                     baseline_s=s["baseline_s"], adaptation=s["adaptation"],
-                     drift_model=DriftModel(prior_assisted_s=s.get("assisted_before_s", 0.0)))
+    space, cfg, opt = session_plan(s, mass)
     if kind == "twin":
         breaths = TwinBreaths(participant, s["seed"], folder)
     else:
         breaths = FileBreaths(Path(kind), s["gas_offset_s"], s["gas_timeout_s"], mass,
                               s["rest_w_per_kg"] or D.REST_METABOLIC_W_PER_KG)
-    opt = make_optimizer(s["optimizer"], space, s["seed"], prior=s.get("prior", "off") == "on")
-    if s["optimizer"] == "bo" and s["adaptation"] == "none":
-        opt.drift = False
     # opens at Power-Off; a --config file's controller (and twin) tables as in `hipexo run`
     cc, tc = build_configs(s.get("file_config") or {}, {"mass": mass, "magnitude": 0.0},
                            s.get("config_file") or "flags")
