@@ -18,11 +18,7 @@ from collections.abc import Callable, Iterable, Iterator
 from multiprocessing import get_context
 from pathlib import Path
 
-
-def _ignore_sigint() -> None:
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+from hipexo.study.execution import ignore_sigint
 
 
 def point_key(task: tuple) -> str:
@@ -70,7 +66,7 @@ class ResumablePool:
         found = [self._load(t) for t in tasks]
         missing = [t for t, r in zip(tasks, found, strict=True) if r is None]
         if missing and self.workers > 1 and self._pool is None:
-            self._pool = get_context("spawn").Pool(self.workers, initializer=_ignore_sigint)
+            self._pool = get_context("spawn").Pool(self.workers, initializer=ignore_sigint)
         fresh = (self._pool.imap(fn, missing) if missing and self._pool is not None
                  else map(fn, missing))
         for task, result in zip(tasks, found, strict=True):
