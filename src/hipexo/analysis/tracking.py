@@ -7,9 +7,10 @@ Strides are arrays (n_strides, n_points) of time-normalised torque (Nm), e.g. fr
 - between-stride RMSE = sqrt(mean_i (mean_t tau_act,i - mean_t tau_des,i)^2)  (Nm)
 - profile RMSE = RMSE between the stride-averaged actual and desired curves    (Nm)
 - oscillation level = energy of the error above 10 Hz: 4th-order Butterworth high-pass, zero
-  lag (sosfiltfilt), integral of e_hp^2 dt per stride (equal to the integral of its energy
-  spectral density, Parseval), averaged over strides (Nm^2 s). Zhang et al. 2017 define the
-  metric; their normalisation is not at hand, so this one is a hipexo choice.
+  lag (scipy's sosfiltfilt, compiled: `hipexo.analysis.zero_lag`), integral of e_hp^2 dt per
+  stride (equal to the integral of its energy spectral density, Parseval), averaged over
+  strides (Nm^2 s). Zhang et al. 2017 define the metric; their normalisation is not at hand,
+  so this one is a hipexo choice.
 - delivered peak magnitude = max of the stride-averaged actual torque / body mass (Nm/kg);
   delivered end timing = end of the raised-cosine fall fitted to the falling edge of the
   stride-averaged actual torque (`end_timing_fall_fit`, choice). The simpler rule "first %
@@ -24,9 +25,11 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
+from numba import njit
+from scipy.signal import butter, sosfilt_zi
 
 from hipexo.analysis.strides import stride_bounds, time_normalise
+from hipexo.analysis.zero_lag import sosfiltfilt_rows
 from hipexo.config.defaults import STRIDE_POINTS
 from hipexo.errors import InputError
 
@@ -65,16 +68,35 @@ def highpass(t_s: np.ndarray, x: np.ndarray, cutoff_hz: float = 10.0, order: int
     fs = 1.0 / float(np.median(np.diff(t)))
     if not cutoff_hz < fs / 2:
         raise InputError(f"cutoff {cutoff_hz} Hz must be below the Nyquist frequency {fs / 2:g} Hz")
-    sos = _highpass_sos(int(order), float(cutoff_hz), round(fs, 6)).copy()  # scipy wants it writable
+    sos, zi = _highpass_sos(int(order), float(cutoff_hz), round(fs, 6))
     x = np.asarray(x, dtype=float)
-    return sosfiltfilt(sos, np.where(np.isfinite(x), x, 0.0))
+    return sosfiltfilt_rows(sos, np.where(np.isfinite(x), x, 0.0)[None, :], zi=zi)[0]
 
 
 @lru_cache(maxsize=32)
-def _highpass_sos(order: int, cutoff_hz: float, fs: float) -> np.ndarray:
+def _highpass_sos(order: int, cutoff_hz: float, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """(sections, their steady-state initial conditions) of the high-pass, read-only (cached)."""
     sos = butter(order, cutoff_hz, btype="highpass", fs=fs, output="sos")
-    sos.setflags(write=False)  # shared by the cache
-    return sos
+    zi = sosfilt_zi(sos)
+    for a in (sos, zi):
+        a.setflags(write=False)  # shared by the cache
+    return sos, zi
+
+
+@njit(cache=True, error_model="numpy")
+def _cumulative_energy(x, t):
+    """Cumulative trapezoid integral of x^2 over t from t[0], (n,): numpy's
+    `cumsum(0.5 (x[1:]^2 + x[:-1]^2) diff(t))` with a leading 0, same operations, one pass."""
+    cum = np.empty(x.size)
+    cum[0] = 0.0
+    total = 0.0
+    prev = x[0] * x[0]
+    for k in range(1, x.size):
+        sq = x[k] * x[k]
+        total += 0.5 * (sq + prev) * (t[k] - t[k - 1])
+        cum[k] = total
+        prev = sq
+    return cum
 
 
 def oscillation_levels(
@@ -90,10 +112,10 @@ def oscillation_levels(
     filter transients. Strides that do not lie inside `t_s` are dropped.
     """
     t = np.asarray(t_s, dtype=float)
-    hp2 = highpass(t, error_nm, cutoff_hz, order) ** 2
+    hp = highpass(t, error_nm, cutoff_hz, order)
     bounds = stride_bounds(heel_strikes_s)
     bounds = bounds[(bounds[:, 0] >= t[0]) & (bounds[:, 1] <= t[-1])]
-    cum = np.concatenate([[0.0], np.cumsum(0.5 * (hp2[1:] + hp2[:-1]) * np.diff(t))])
+    cum = _cumulative_energy(hp, np.ascontiguousarray(t))
     return np.interp(bounds[:, 1], t, cum) - np.interp(bounds[:, 0], t, cum)
 
 
