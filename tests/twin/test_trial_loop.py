@@ -42,7 +42,7 @@ def step_by_step(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, le
         A.actuator_step(v_cmd, act_params, act_state, delay_line)
 
 
-def _run(loop, cc, tc, inject):
+def _run(loop, cc, tc, inject, *scratch):
     w = generate_walking(12.0, cc.body_mass_kg, 3, tc)
     st = sensor_streams(w, tc, np.random.default_rng(4), inject, 8.0 if inject else None)
     act_p = A.actuator_params(tc)
@@ -51,7 +51,7 @@ def _run(loop, cc, tc, inject):
     rec = np.empty((S.N_OUT + T.N_DIAG, 2, w.t_s.size))
     loop(w.t_s, st.grf_vertical_n, w.hip_angle_rad, st.load_cell_add_n, st.sample_id,
          st.remote_stop, st.heartbeat_t_s, cc.to_params(), legs, shared, out, act_p, act_s,
-         delay, rec)
+         delay, rec, *scratch)
     return rec, act_s, delay, legs
 
 
@@ -61,7 +61,7 @@ def _run(loop, cc, tc, inject):
 def test_fast_loop_is_bit_identical_to_the_step_api(magnitude, inject, creep):
     cc = ControllerConfig(profile=ProfileParams(magnitude_nm_per_kg=magnitude))
     tc = TwinConfig() if creep else TwinConfig(creep_stiffness_n_per_m=1e13)
-    fast = _run(T.simulate, cc, tc, inject)
+    fast = _run(T.simulate, cc, tc, inject, np.zeros(2))
     ref = _run(step_by_step, cc, tc, inject)
     for a, b in zip(fast, ref, strict=True):
         assert np.array_equal(a, b, equal_nan=True)

@@ -63,15 +63,19 @@ MEAN_KEYS = (
 )
 
 
-@njit(cache=True, error_model="numpy")
+# _nrt=False: no reference counting in the loop. With it, every tick paid an atomic increment
+# and decrement for each array the inlined controller tick binds (its seven array arguments,
+# the rows grf[k] and theta[k]): ~40 % of the loop's time. Nothing here allocates or keeps an
+# array, so there is nothing to count; the arrays belong to the caller for the whole call.
+@njit(cache=True, error_model="numpy", _nrt=False)
 def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, shared, out,
-             act_params, act_state, delay_line, rec):
+             act_params, act_state, delay_line, rec, meas):
     """The compiled trial loop; fills `rec` (N_OUT + N_DIAG, 2, n): outputs, then diagnostics.
 
     Per tick the same steps as `A.cable_update`, `controller_tick`, `A.actuator_step`, with the
     actuator's state in local scalars (registers) instead of `act_state`, which gets the final
     state at the end: the same numbers to the last bit (tests/twin/test_trial_loop.py), fewer
-    memory round trips.
+    memory round trips. `meas` (2,) is scratch for the load-cell readings the tick takes.
     """
     p = act_params
     lever, l0, k_c, cap = p[A.A_LEVER], p[A.A_L0], p[A.A_K_CABLE], p[A.A_CAPSTAN]
@@ -88,7 +92,6 @@ def simulate(t, grf, theta, lc_add, sample_id, remote, heartbeat, params, legs, 
     pos = int(act_state[0, A.D_POS])
     m0 = 0.0
     m1 = 0.0
-    meas = np.zeros(2)
     for k in range(t.shape[0]):
         f0, x_c0 = A.settle(x_m0, x_c0, lever * theta[k, 0] - l0 - y0, k_c, cap, kl_s, kl_i,
                             kl_o, k_t, a)
@@ -266,7 +269,7 @@ def run_loop(inp: TrialInputs) -> np.ndarray:
     rec = np.empty((S.N_OUT + N_DIAG, 2, inp.walking.t_s.size))
     simulate(inp.walking.t_s, streams.grf_vertical_n, theta, streams.load_cell_add_n,
              streams.sample_id, streams.remote_stop, streams.heartbeat_t_s, inp.params, legs,
-             shared, out, inp.act_params, act_s, delay, rec)
+             shared, out, inp.act_params, act_s, delay, rec, np.zeros(2))
     return rec
 
 
