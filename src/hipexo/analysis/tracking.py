@@ -63,14 +63,20 @@ def profile_rmse(actual: np.ndarray, desired: np.ndarray) -> float:
 
 
 def highpass(t_s: np.ndarray, x: np.ndarray, cutoff_hz: float = 10.0, order: int = 4) -> np.ndarray:
-    """Zero-lag Butterworth high-pass of a uniformly sampled signal (NaNs are set to 0)."""
+    """Zero-lag Butterworth high-pass of a uniformly sampled signal (NaNs are set to 0).
+
+    `x` (n,) or several signals on the same time base as rows (k, n), filtered together
+    (faster than one by one; the same numbers).
+    """
     t = np.asarray(t_s, dtype=float)
     fs = 1.0 / float(np.median(np.diff(t)))
     if not cutoff_hz < fs / 2:
         raise InputError(f"cutoff {cutoff_hz} Hz must be below the Nyquist frequency {fs / 2:g} Hz")
     sos, zi = _highpass_sos(int(order), float(cutoff_hz), round(fs, 6))
     x = np.asarray(x, dtype=float)
-    return sosfiltfilt_rows(sos, np.where(np.isfinite(x), x, 0.0)[None, :], zi=zi)[0]
+    rows = np.where(np.isfinite(x), x, 0.0)
+    y = sosfiltfilt_rows(sos, rows.reshape(-1, rows.shape[-1]), zi=zi)
+    return y.reshape(x.shape)
 
 
 @lru_cache(maxsize=32)
@@ -105,14 +111,17 @@ def oscillation_levels(
     heel_strikes_s: np.ndarray,
     cutoff_hz: float = 10.0,
     order: int = 4,
+    highpassed: bool = False,
 ) -> np.ndarray:
     """Per-stride integral of the high-passed error squared, Nm^2 s, (n_strides,).
 
     The whole record is filtered before it is cut into strides, so stride ends carry no
-    filter transients. Strides that do not lie inside `t_s` are dropped.
+    filter transients. Strides that do not lie inside `t_s` are dropped. `highpassed`: the
+    error is already `highpass`ed (e.g. both legs' errors in one call).
     """
     t = np.asarray(t_s, dtype=float)
-    hp = highpass(t, error_nm, cutoff_hz, order)
+    hp = np.asarray(error_nm, dtype=float) if highpassed else highpass(t, error_nm, cutoff_hz,
+                                                                        order)
     bounds = stride_bounds(heel_strikes_s)
     bounds = bounds[(bounds[:, 0] >= t[0]) & (bounds[:, 1] <= t[-1])]
     cum = _cumulative_energy(hp, np.ascontiguousarray(t))
@@ -201,10 +210,11 @@ def complete_strides(t_s: np.ndarray, ok: np.ndarray, heel_strikes_s: np.ndarray
     t = np.asarray(t_s, dtype=float)
     bounds = stride_bounds(heel_strikes_s)
     bounds = bounds[(bounds[:, 0] >= t[0]) & (bounds[:, 1] <= t[-1])]
-    bad = np.concatenate([[0], np.cumsum(~np.asarray(ok, dtype=bool))])
+    bad = np.flatnonzero(~np.asarray(ok, dtype=bool))  # few: a count per stride is cheap
     i0 = np.searchsorted(t, bounds[:, 0], side="left")
     i1 = np.searchsorted(t, bounds[:, 1], side="right")
-    return (bad[i1] - bad[i0]) == 0
+    # failing samples among i0 .. i1 - 1
+    return np.searchsorted(bad, i1) - np.searchsorted(bad, i0) == 0
 
 
 def tracking_metrics(
@@ -215,11 +225,14 @@ def tracking_metrics(
     mass_kg: float,
     stride_ok: np.ndarray | None = None,
     n_points: int = STRIDE_POINTS,
+    highpassed_error_nm: np.ndarray | None = None,
 ) -> dict:
     """All tracking metrics of one leg from its time series and true heel strikes.
 
     `stride_ok` (n_strides,) selects the strides to evaluate (e.g. `complete_strides` of the
-    assistance flag); default all strides inside the record.
+    assistance flag); default all strides inside the record. `highpassed_error_nm`: the
+    tracking error actual - desired already `highpass`ed, when several legs were filtered in
+    one call (default: filtered here).
     """
     hs = np.asarray(heel_strikes_s, dtype=float)
     act = time_normalise(t_s, actual_nm, hs, n_points)
@@ -233,8 +246,11 @@ def tracking_metrics(
     t = np.asarray(t_s, dtype=float)
     bounds = stride_bounds(hs)
     bounds = bounds[(bounds[:, 0] >= t[0]) & (bounds[:, 1] <= t[-1])][keep]
-    err = np.asarray(actual_nm, dtype=float) - np.asarray(desired_nm, dtype=float)
-    osc_all = oscillation_levels(t, err, hs)
+    if highpassed_error_nm is None:
+        err = np.asarray(actual_nm, dtype=float) - np.asarray(desired_nm, dtype=float)
+        osc_all = oscillation_levels(t, err, hs)
+    else:
+        osc_all = oscillation_levels(t, highpassed_error_nm, hs, highpassed=True)
     osc = float(osc_all[keep].mean())
     peak_des = float(des.mean(axis=0).max())
     peak_act = float(act.mean(axis=0).max())

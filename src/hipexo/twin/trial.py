@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from hipexo.analysis.tracking import complete_strides, tracking_metrics
+from hipexo.analysis.tracking import complete_strides, highpass, tracking_metrics
 from hipexo.control import safety
 from hipexo.control import state as S
 from hipexo.control.config import ControllerConfig
@@ -334,13 +334,17 @@ def trial_metrics(signals: dict, masks: dict, heel_strikes_s: dict, mass_kg: flo
     Values are NaN (strides 0) for a leg without any qualifying stride.
     """
     t = signals["t_s"]
+    # both legs' tracking errors through the oscillation high-pass in one call (faster)
+    err = np.stack([signals[f"actual_torque_nm_{leg}"] - signals[f"desired_torque_nm_{leg}"]
+                    for leg in "rl"])
+    hp = highpass(t, err)
     per_leg = {}
-    for leg in "rl":
+    for i, leg in enumerate("rl"):
         hs = heel_strikes_s[leg]
         try:
             per_leg[leg] = tracking_metrics(t, signals[f"actual_torque_nm_{leg}"],
                                             signals[f"desired_torque_nm_{leg}"], hs, mass_kg,
-                                            masks[leg])
+                                            masks[leg], highpassed_error_nm=hp[i])
         except InputError:
             per_leg[leg] = {key: float("nan") for key in MEAN_KEYS} | {"strides": 0}
     metrics = {key: float(np.mean([per_leg[leg][key] for leg in "rl"])) for key in MEAN_KEYS}
