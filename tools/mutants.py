@@ -66,6 +66,8 @@ MODULES = {  # in the order they run: what a budget leaves pending comes last
                                      "tests/control/test_safety.py", "tests/control/test_phase.py",
                                      "tests/control/test_pid.py"],
     "src/hipexo/analysis/tracking.py": ["tests/analysis/test_tracking.py"],
+    "src/hipexo/analysis/zero_lag.py": ["tests/analysis/test_zero_lag.py",
+                                        "tests/analysis/test_tracking.py"],
     # last: the other developer's tick changes land here before the final run
     "src/hipexo/control/controller.py": [B, "tests/control/test_safety.py", C,
                                          "tests/control/test_phase.py", P],
@@ -143,10 +145,10 @@ EQUIVALENT = {
     ("tracking.py", "below = np.nonzero(ext[k:] < level)[0]",
      "below = np.nonzero(ext[k:] < level)[ -1]"):
         "np.nonzero of a 1-D array is a tuple of one array: its index 0 and -1 are the same",
-    ("tracking.py", "sos.setflags(write=False)  # shared by the cache",
-     "sos.setflags(write=True)  # shared by the cache"):
-        "the only caller, highpass, copies the cached coefficients before use: nothing outside"
-        " the private cache can write to them either way",
+    ("tracking.py", "a.setflags(write=False)  # shared by the cache",
+     "a.setflags(write=True)  # shared by the cache"):
+        "the cached coefficients are only read (by the compiled filter): nothing outside the"
+        " private cache writes to them either way",
 }
 
 # Operators: arithmetic swaps (+/-, */÷), comparison boundaries and negations, numbers +-1,

@@ -278,6 +278,11 @@ def test_highpass_default_is_10_hz_and_cutoffs_up_to_nyquist():
     half = np.arange(100) * 0.5  # 2 Hz exactly: a cutoff at the 1 Hz Nyquist frequency fails
     with pytest.raises(InputError, match="Nyquist frequency 1 Hz"):
         highpass(half, np.zeros(half.size), cutoff_hz=1.0)
+    # the check uses the rate the filter is designed for (rounded to 1e-6 Hz): a cutoff just
+    # below half the measured 1000.0000002 Hz lies at or above half the design's 1000 Hz
+    fast = np.arange(1000) / 1000.0000002
+    with pytest.raises(InputError, match="Nyquist frequency 500 Hz"):
+        highpass(fast, np.zeros(fast.size), cutoff_hz=500.00000005)
 
 
 def test_highpass_counts_missing_samples_as_zero_error():

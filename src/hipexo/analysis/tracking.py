@@ -69,10 +69,12 @@ def highpass(t_s: np.ndarray, x: np.ndarray, cutoff_hz: float = 10.0, order: int
     (faster than one by one; the same numbers).
     """
     t = np.asarray(t_s, dtype=float)
-    fs = 1.0 / float(np.median(np.diff(t)))
+    # the rate the filter is designed for (rounded: one cached design per nominal rate), and
+    # so the rate the cutoff is checked against
+    fs = round(1.0 / float(np.median(np.diff(t))), 6)
     if not cutoff_hz < fs / 2:
         raise InputError(f"cutoff {cutoff_hz} Hz must be below the Nyquist frequency {fs / 2:g} Hz")
-    sos, zi = _highpass_sos(int(order), float(cutoff_hz), round(fs, 6))
+    sos, zi = _highpass_sos(int(order), float(cutoff_hz), fs)
     x = np.asarray(x, dtype=float)
     rows = np.where(np.isfinite(x), x, 0.0)
     y = sosfiltfilt_rows(sos, rows.reshape(-1, rows.shape[-1]), zi=zi)
