@@ -40,6 +40,9 @@ def prep():
     return w, sensor_streams(w, tc, np.random.default_rng([0, 1]))
 w, st = prep()
 params, act_p, theta = cc.to_params(), A.actuator_params(tc), w.hip_angle_rad
+# the loop's load-cell scratch array became an argument (reference counting off)
+_code = T.simulate.py_func.__code__
+scratch = (np.zeros(2),) if "meas" in _code.co_varnames[:_code.co_argcount] else ()
 def loop():
     legs, shared, out = S.new_state()
     f0 = np.array([max(cc.pretension_n, flexion_spring_torque(theta[0, i],
@@ -49,7 +52,7 @@ def loop():
     rec = np.empty((S.N_OUT + T.N_DIAG, 2, w.t_s.size))
     T.simulate(w.t_s, st.grf_vertical_n, theta, st.load_cell_add_n, st.sample_id,
                st.remote_stop, st.heartbeat_t_s, params, legs, shared, out, act_p, act_s,
-               delay, rec)
+               delay, rec, *scratch)
     return rec
 rec0 = loop()
 def finish():

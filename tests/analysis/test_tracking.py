@@ -374,3 +374,37 @@ def test_metrics_keep_only_the_strides_inside_the_record():
     gain = np.sqrt(_butterworth_energy_gain(30.0, 10.0))
     assert m["strides"] == 2
     assert m["oscillation_rms_pct"] == pytest.approx(10.0 / np.sqrt(2) * gain, rel=0.02)
+
+
+def test_rows_high_passed_together_equal_each_alone_and_feed_the_same_metrics():
+    from hipexo.analysis.tracking import highpass
+
+    t = np.arange(0, 12.0, 1e-3)
+    hs = np.arange(0.05, 12.0, 1.1)
+    rng = np.random.default_rng(3)
+    desired = 5.0 * np.sin(2 * np.pi * t / 1.1) ** 2
+    actual = desired + 0.3 * np.sin(2 * np.pi * 25.0 * t) + 0.1 * rng.standard_normal(t.size)
+    other = actual[::-1].copy()
+    rows = highpass(t, np.stack([actual - desired, other - desired]))
+    assert rows.shape == (2, t.size)
+    assert np.array_equal(rows[0], highpass(t, actual - desired))
+    assert np.array_equal(rows[1], highpass(t, other - desired))
+    # the 25 Hz error is above the cutoff: it must be there, not filtered away
+    assert oscillation_level(t, actual - desired, hs) > 1e-3
+    ok = complete_strides(t, t > 2.0, hs)
+    given = tracking_metrics(t, actual, desired, hs, 70.0, ok, highpassed_error_nm=rows[0])
+    assert given == tracking_metrics(t, actual, desired, hs, 70.0, ok)
+    levels = oscillation_levels(t, rows[0], hs, highpassed=True)
+    assert np.array_equal(levels, oscillation_levels(t, actual - desired, hs))
+
+
+def test_complete_strides_by_hand():
+    t = np.arange(0, 5.0, 0.5)  # samples 0, 0.5, ..., 4.5 s
+    hs = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    ok = np.ones(t.size, bool)
+    ok[3] = False  # 1.5 s: inside stride 1-2 only
+    ok[8] = False  # 4.0 s: the end sample of stride 3-4 (its ends count)
+    assert complete_strides(t, ok, hs).tolist() == [True, False, True, False]
+    ok[:] = True
+    ok[2] = False  # 1.0 s: end of stride 0-1 and start of 1-2
+    assert complete_strides(t, ok, hs).tolist() == [False, False, True, True]
