@@ -408,3 +408,19 @@ def test_complete_strides_by_hand():
     ok[:] = True
     ok[2] = False  # 1.0 s: end of stride 0-1 and start of 1-2
     assert complete_strides(t, ok, hs).tolist() == [False, False, True, True]
+
+
+def test_oscillation_energy_of_a_stride_from_the_first_sample_is_the_trapezoid_integral():
+    from hipexo.analysis.tracking import highpass
+
+    # a stride that starts at the record's first sample: its energy includes the first
+    # interval, which a wrong start of the running integral would change
+    t = np.arange(3300) * 1e-3
+    hs = np.array([0.0, 1.1, 2.2])
+    e = np.cos(2 * np.pi * 20.0 * t) * (1.0 + t)
+    hp = highpass(t, e)
+    levels = oscillation_levels(t, e, hs)
+    for k, (a, b) in enumerate(((0, 1100), (1100, 2200))):  # bounds on samples
+        ref = np.trapezoid(hp[a:b + 1] ** 2, t[a:b + 1])
+        assert levels[k] == pytest.approx(ref, rel=1e-12)
+    assert levels[0] > 0.4  # the 20 Hz error passes the 10 Hz high-pass
