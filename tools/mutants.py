@@ -75,6 +75,7 @@ MODULES = {  # in the order they run: what a budget leaves pending comes last
 
 _I_MAX = "p[S.P_I_MAX] = self.v_max_m_per_s / p[S.P_KI] if p[S.P_KI] > 0 else 0.0"
 _INPUTS = "self._inputs: tuple = (np.zeros(2), np.zeros(2), np.zeros(2))"
+_RESHAPE = "y = sosfiltfilt_rows(sos, rows.reshape(-1, rows.shape[-1]), zi=zi)"
 _THR = ("return float(_crossings_after_peak(np.asarray(mean_nm, float), "
         "np.array([threshold]))[1][0])")
 #: Survivors argued equivalent: (module file, original line, mutated line) -> why. Keyed on the
@@ -145,6 +146,12 @@ EQUIVALENT = {
     ("tracking.py", "below = np.nonzero(ext[k:] < level)[0]",
      "below = np.nonzero(ext[k:] < level)[ -1]"):
         "np.nonzero of a 1-D array is a tuple of one array: its index 0 and -1 are the same",
+    **{("tracking.py", _RESHAPE, _RESHAPE.replace(a, b)):
+       "numpy takes any negative size in reshape as the one to infer: -2 works as -1"
+       for a, b in (("reshape(-1,", "reshape(- 2,"), ("reshape(-1,", "reshape(~1,"))},
+    ("tracking.py", "for a in (sos, zi):", "for a in []:"):
+        "the write flags only guard the private cache: the cached arrays are only read (by the"
+        " compiled filter), so leaving them writable changes no result",
     ("tracking.py", "a.setflags(write=False)  # shared by the cache",
      "a.setflags(write=True)  # shared by the cache"):
         "the cached coefficients are only read (by the compiled filter): nothing outside the"

@@ -45,8 +45,11 @@ def test_default_padlen_is_scipys():
 
 def test_too_short_or_misshapen_input_is_a_one_line_error():
     sos = butter(4, 10.0, btype="highpass", fs=1000.0, output="sos")
-    with pytest.raises(InputError, match="too short"):
+    with pytest.raises(InputError, match="signal of 15 samples is too short for an odd "
+                                         "extension of 15"):
         sosfiltfilt_rows(sos, np.zeros((1, 15)))
+    with pytest.raises(InputError, match="extension of -1"):
+        sosfiltfilt_rows(sos, np.zeros((1, 100)), padlen=-1)
     with pytest.raises(InputError, match="rows, samples"):
         sosfiltfilt_rows(sos, np.zeros(100))
     with pytest.raises(InputError, match="sections, 6"):

@@ -95,8 +95,7 @@ def _highpass_sos(order: int, cutoff_hz: float, fs: float) -> tuple[np.ndarray, 
 def _cumulative_energy(x, t):
     """Cumulative trapezoid integral of x^2 over t from t[0], (n,): numpy's
     `cumsum(0.5 (x[1:]^2 + x[:-1]^2) diff(t))` with a leading 0, same operations, one pass."""
-    cum = np.empty(x.size)
-    cum[0] = 0.0
+    cum = np.zeros(x.size)
     total = 0.0
     prev = x[0] * x[0]
     for k in range(1, x.size):
