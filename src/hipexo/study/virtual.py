@@ -71,6 +71,7 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
     from hipexo.twin.gait_kinetics import (
         belt_kinetics,
         person_gait,
+        scale_extension,
         total_hip_moment_nm,
         walker_response,
     )
@@ -113,23 +114,25 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
     resp = walker_response(metrics.get("actual_peak_magnitude_nm_per_kg", 0.0),
                            float(task["end_timing_pct"]), person) \
         if kind == "powered" else person
-    kin = belt_kinetics(t, grf, push_off_gain=resp.push_off_gain, valley_bw=resp.valley_bw)
     i0 = int(np.searchsorted(t, t[-1] - biomech_window_s(duration)))
     win = slice(i0, None)
+    # only the recorded window is computed (to the last bit what the whole trial gives there)
+    kin = belt_kinetics(t, grf, push_off_gain=resp.push_off_gain, valley_bw=resp.valley_bw,
+                        start=i0)
     # pointwise in time: computed over the recorded window only
     normative = total_hip_moment_nm(t[win], hs, p.body_mass_kg)  # the unassisted walker
-    bio = total_hip_moment_nm(t[win], hs, p.body_mass_kg, resp.extension_scale)
+    bio = scale_extension(normative, resp.extension_scale)  # the adapted walker's
     exo_lc = np.zeros_like(bio)
     if signals is not None:
         # What the analysis subtracts (load-cell force x lever arm, low-passed as it does):
         # inverse dynamics on filtered data sees the exo torque as smoothly as that.
         exo_lc = lowpass(LEVER_ARM_M * np.column_stack([signals["measured_force_n_r"],
                                                         signals["measured_force_n_l"]]),
-                         1.0 / (t[1] - t[0]))[win]
+                         1.0 / (t[1] - t[0]), last=t.size - i0)
     total_ext = bio + exo_lc  # inverse dynamics sees the walker's moment plus the exo's
-    force = {leg: np.column_stack([kin.force_x_n[win, j], kin.force_y_n[win, j],
-                                   kin.force_z_n[win, j]]) for j, leg in enumerate("rl")}
-    cop = {leg: np.column_stack([kin.cop_x_m[win, j], np.zeros(t.size - i0), kin.cop_z_m[win, j]])
+    force = {leg: np.column_stack([kin.force_x_n[:, j], kin.force_y_n[:, j],
+                                   kin.force_z_n[:, j]]) for j, leg in enumerate("rl")}
+    cop = {leg: np.column_stack([kin.cop_x_m[:, j], np.zeros(t.size - i0), kin.cop_z_m[:, j]])
            for j, leg in enumerate("rl")}
     every = max(1, int(round(1.0 / (MOMENT_RATE_HZ * (t[1] - t[0])))))  # ID at a mocap rate
     rec = write_recordings(

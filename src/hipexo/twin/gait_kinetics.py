@@ -105,12 +105,6 @@ class BeltKinetics:
     simulated: bool = True
 
 
-def _contact_ids(on: np.ndarray) -> np.ndarray:
-    """Label each sample with its contact number (0 = swing), contacts counted from 1."""
-    start = on & ~np.concatenate([[False], on[:-1]])
-    return np.where(on, np.cumsum(start), 0)
-
-
 def belt_kinetics(
     t_s: np.ndarray,
     grf_vertical_n: np.ndarray,
@@ -120,36 +114,45 @@ def belt_kinetics(
     fore_aft_peak_bw: float = FORE_AFT_PEAK_BW,
     push_off_gain: float = 1.0,
     valley_bw: float = 0.0,
+    start: int = 0,
 ) -> BeltKinetics:
     """Fore-aft and mediolateral GRF and COP consistent with the vertical GRF (module doc).
 
     `grf_vertical_n` is (n, 2) for the right and left belts. A contact is a run of samples
     above 2 % of body weight (far above the generator's ~1 N swing noise; the generator's GRF
     rises and falls through it within a few milliseconds). In swing all outputs are zero.
+
+    start : first sample returned (the study records only a trial's final window): the
+    outputs are those of the whole record from that sample on, to the last bit, at a fraction
+    of the cost. Body weight, contacts and their typical duration come from the whole record;
+    the per-sample work covers only the contacts that reach into the returned samples.
     """
     t = np.asarray(t_s, dtype=float)
     fv = np.asarray(grf_vertical_n, dtype=float)
     if fv.ndim != 2 or fv.shape != (t.size, 2):
         raise ValueError(f"vertical GRF must be (n, 2) for n = {t.size} samples, got {fv.shape}")
-    fx = np.zeros_like(fv)
-    fy = fv.copy()
-    fz = np.zeros_like(fv)
-    cx = np.zeros_like(fv)
-    cz = np.zeros_like(fv)
+    start = int(start)
+    if not 0 <= start < t.size:
+        raise ValueError(f"start must be a sample index in 0-{t.size - 1}, got {start}")
+    m = t.size - start
+    fx = np.zeros((m, 2))
+    fy = fv[start:].copy()
+    fz = np.zeros((m, 2))
+    cx = np.zeros((m, 2))
+    cz = np.zeros((m, 2))
     weight_n = 2.0 * fv.mean()  # both belts together carry body weight on average
     noise_floor = 0.02 * weight_n
     for j, side in enumerate((1.0, -1.0)):  # right foot at +z, left at -z
-        f = fv[:, j]
-        on = f > noise_floor
-        ids = _contact_ids(on)
-        n_c = int(ids.max())
+        f_all = fv[:, j]
+        on_all = f_all > noise_floor
+        rise = on_all & ~np.concatenate([[False], on_all[:-1]])
+        fall = on_all & ~np.concatenate([on_all[1:], [False]])
+        n_c = int(rise.sum())
         if n_c == 0:
             continue
-        idx = np.arange(t.size)
-        first = np.full(n_c + 1, t.size - 1)
-        last = np.zeros(n_c + 1, dtype=int)
-        np.minimum.at(first, ids[on], idx[on])
-        np.maximum.at(last, ids[on], idx[on])
+        # contact k (from 1) spans samples first[k]..last[k]; entry 0 stands for swing
+        first = np.concatenate([[t.size - 1], np.flatnonzero(rise)])
+        last = np.concatenate([[0], np.flatnonzero(fall)])
         t_on, dur = t[first].copy(), t[last] - t[first]
         cut = (first == 0) | (last == t.size - 1)  # contacts cut by the record's edges
         cut[0] = False
@@ -161,26 +164,35 @@ def belt_kinetics(
         t_on[head] = t[last[head]] - typical
         dur[cut] = typical
         dur[0] = 1.0
-        s = np.where(on, (t - t_on[ids]) / dur[ids], 0.0)
+        # per-sample work from the first sample of the contact under `start` (whole contacts:
+        # a contact's sums below see all its samples, in order, so they are the whole record's)
+        lo = start
+        if on_all[start]:
+            lo = int(first[np.searchsorted(first[1:], start, side="right")])
+        keep = slice(start - lo, None)
+        on, f, tt = on_all[lo:], f_all[lo:], t[lo:]
+        ids = np.where(on, np.cumsum(rise[lo:]) + int(rise[:lo].sum()), 0)
+        s = np.where(on, (tt - t_on[ids]) / dur[ids], 0.0)
         w = np.where(on, np.clip(f, 0.0, None), 0.0) / weight_n
         shape = np.where(on, _FORE_AFT(np.clip(s, 0.0, 1.0)), 0.0)
         shape = np.where(shape > 0.0, push_off_gain * shape, shape)  # propulsive lobe
         c = np.bincount(ids, weights=shape, minlength=n_c + 1) / np.maximum(
             np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
         c[cut] = 0.0  # a contact cut by the record's edge: its impulse is unknown anyway
-        fx[:, j] = np.where(on, fore_aft_peak_bw * weight_n * (shape - c[ids] * w), 0.0)
+        fx[:, j] = np.where(on, fore_aft_peak_bw * weight_n * (shape - c[ids] * w), 0.0)[keep]
         if valley_bw != 0.0:  # deeper mid-stance valley, same vertical impulse per contact
             q = np.where(on, np.exp(-0.5 * ((np.clip(s, 0.0, 1.0) - 0.5) / 0.1) ** 2), 0.0)
             cq = np.bincount(ids, weights=q, minlength=n_c + 1) / np.maximum(
                 np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
             cq[cut] = 0.0
-            fy[:, j] = np.where(on, f - valley_bw * weight_n * (q - cq[ids] * w), f)
-        fz[:, j] = np.where(on, -side * mediolateral_fraction * weight_n * w, 0.0)
+            fy[:, j] = np.where(on, f - valley_bw * weight_n * (q - cq[ids] * w), f)[keep]
+        fz[:, j] = np.where(on, -side * mediolateral_fraction * weight_n * w, 0.0)[keep]
         stance_s = dur[ids]
         x_hs = 0.5 * (belt_speed_m_per_s * stance_s - FOOT_LENGTH_M)
-        cx[:, j] = np.where(on, x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s, 0.0)
-        cz[:, j] = np.where(on, side * 0.5 * STEP_WIDTH_M, 0.0)
-    return BeltKinetics(t_s=t, force_x_n=fx, force_y_n=fy, force_z_n=fz, cop_x_m=cx,
+        cx[:, j] = np.where(on, x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s,
+                            0.0)[keep]
+        cz[:, j] = np.where(on, side * 0.5 * STEP_WIDTH_M, 0.0)[keep]
+    return BeltKinetics(t_s=t[start:], force_x_n=fx, force_y_n=fy, force_z_n=fz, cop_x_m=cx,
                         cop_z_m=cz)
 
 
@@ -197,7 +209,13 @@ def total_hip_moment_nm(
         mass_kg * hip_moment_nm_per_kg(stride_fraction(t_s, heel_strikes_s[leg]))
         for leg in ("r", "l")
     ])
-    return np.where(m > 0.0, extension_scale * m, m)
+    return scale_extension(m, extension_scale)
+
+
+def scale_extension(moment_nm: np.ndarray, extension_scale: float) -> np.ndarray:
+    """The moment with its extension (positive) part scaled: the adapted walker's biological
+    moment from the unassisted one (``total_hip_moment_nm(..., extension_scale)``)."""
+    return np.where(moment_nm > 0.0, extension_scale * moment_nm, moment_nm)
 
 
 def com_velocity_m_per_s(t_s: np.ndarray, kin: BeltKinetics, mass_kg: float) -> np.ndarray:
