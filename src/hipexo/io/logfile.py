@@ -85,13 +85,12 @@ def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict 
         f.attrs[key] = value
 
 
-def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
-    """Integer counts of `values` at resolution `scale`, or None when they do not fit one."""
-    x = np.asarray(values, dtype=np.float64)
-    if not np.isfinite(x).all():
-        return None
-    counts = np.rint(x / scale)
-    if counts.size and np.abs(counts).max() >= 2**30:  # so that their differences fit too
+def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
+    """Integer counts (int32) of `values` at resolution `scale` as a compact log stores them,
+    or None when they do not fit one (non-finite values, beyond int32)."""
+    counts = np.rint(np.asarray(values, dtype=np.float64) / scale)
+    # one reduction for both checks: NaN fails the comparison, +-inf exceeds the bound
+    if counts.size and not np.abs(counts).max() < 2**30:  # so that their differences fit too
         return None
     return counts.astype(np.int32)
 
@@ -127,8 +126,16 @@ def _dequantise(counts: np.ndarray, scale: float) -> np.ndarray:
 def quantise(values: np.ndarray, scale: float) -> np.ndarray:
     """The float64 values a compact log stores and `read_log` returns for `values` at
     resolution `scale` (unchanged when they hold non-finite values or exceed int32 counts)."""
-    counts = _counts(values, scale)
-    return np.asarray(values, dtype=np.float64) if counts is None else _dequantise(counts, scale)
+    return quantise_counts(values, scale)[0]
+
+
+def quantise_counts(values: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """(`quantise`'s values, their counts or None): the counts can go to `write_log`
+    (``counts=``), which then stores them without computing them again."""
+    counts = counts_of(values, scale)
+    if counts is None:
+        return np.asarray(values, dtype=np.float64), None
+    return _dequantise(counts, scale), counts
 
 
 def write_log(
@@ -140,18 +147,21 @@ def write_log(
     attrs: dict | None = None,
     scales: dict[str, float] | None = None,
     compress: bool = False,
+    counts: dict[str, np.ndarray] | None = None,
 ) -> Path:
     """Write a complete log in one go (the twin's trials). Returns `path`.
 
     scales : signal name -> resolution (units per count): stored as integer counts (a compact
         log, see the module docstring); compress : gzip (level 1, shuffled) every dataset.
+    counts : the counts (`counts_of`) of some of the scaled signals, when the caller has them
+        already (the values it keeps are ``counts * scale``): not computed a second time.
     """
     lengths = {len(np.asarray(v)) for v in signals.values()}
     if len(lengths) > 1:
         raise ValueError(f"signals have unequal lengths {sorted(lengths)}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    scales = scales or {}
+    scales, known = scales or {}, counts or {}
     filters = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if compress else {}
     with h5py.File(path, "w") as f:
         _root_attrs(f, simulated, config, attrs)
@@ -159,22 +169,41 @@ def write_log(
             f.attrs["format_version"] = COMPACT_FORMAT_VERSION
         for name, values in signals.items():
             arr = np.asarray(values)
-            counts = _counts(arr, scales[name]) if name in scales else None
-            stored, delta, first = (arr, False, 0) if counts is None else _encode(counts)
-            n = max(len(arr), 1)
-            ds = f.create_dataset(
-                name, data=stored, maxshape=(None,),
-                chunks=(min(n, 65536 if compress else 8192),), **filters
-            )
+            c = None if name not in scales else (
+                known[name] if name in known else counts_of(arr, scales[name]))
+            stored, delta, first = (arr, False, 0) if c is None else _encode(c)
+            chunk = min(max(len(arr), 1), 65536 if compress else 8192)
+            if compress:
+                ds = f.create_dataset(name, shape=stored.shape, dtype=stored.dtype,
+                                      maxshape=(None,), chunks=(chunk,), **filters)
+                _write_deflated(ds, stored, chunk)
+            else:
+                ds = f.create_dataset(name, data=stored, maxshape=(None,), chunks=(chunk,))
             if description := signal_unit(name):
                 ds.attrs["description"] = description
-            if counts is not None:
+            if c is not None:
                 ds.attrs["scale"] = float(scales[name])
                 if delta:
                     ds.attrs["delta"] = np.uint8(1)
                     if first:
                         ds.attrs["first"] = np.int64(first)
     return path
+
+
+def _write_deflated(ds: h5py.Dataset, values: np.ndarray, chunk: int) -> None:
+    """Write `values` into `ds` (made with shuffle + gzip level 1, chunks of `chunk`) chunk by
+    chunk, shuffled and deflated here: the bytes HDF5's own filters would store (any reader
+    undoes them), without its per-chunk pipeline, a quarter of a compact log's writing time."""
+    import zlib
+
+    a = np.ascontiguousarray(values)
+    for i in range(0, len(a), chunk):
+        block = a[i:i + chunk]
+        if len(block) < chunk:  # HDF5 stores an edge chunk at full size
+            block = np.concatenate([block, np.zeros(chunk - len(block), dtype=a.dtype)])
+        raw = block.view(np.uint8).reshape(-1, a.itemsize).T.tobytes() if a.itemsize > 1 \
+            else block.tobytes()
+        ds.id.write_direct_chunk((i,), zlib.compress(raw, 1))
 
 
 def _values(ds: h5py.Dataset) -> np.ndarray:

@@ -65,21 +65,43 @@ def _exo_kind(name: str) -> str | None:
     return next((kind for end, kind in _EXO_KINDS.items() if base.endswith(end)), None)
 
 
-def _q(x: np.ndarray, kind: str) -> np.ndarray:
-    from hipexo.io.logfile import quantise
+class _Quantiser:
+    """Values as stored at the recording resolutions, keeping each signal's counts for
+    `write_log` (which would otherwise compute them again)."""
 
-    return quantise(x, RECORDING_RESOLUTION[kind])
+    def __init__(self) -> None:
+        self.counts: dict[str, np.ndarray] = {}
+
+    def __call__(self, x: np.ndarray, scale: float, name: str) -> np.ndarray:
+        from hipexo.io.logfile import quantise_counts
+
+        values, counts = quantise_counts(x, scale)
+        if counts is not None:
+            self.counts[name] = counts
+        return values
+
+    def clock_scale(self, t: np.ndarray) -> dict[str, float]:
+        """{"t_s": sample interval} when the clock is exactly counts x that interval (the
+        twin's k x 1 ms), so it is stored as counts losslessly (~15x smaller, cheaper to
+        write); else {}."""
+        from hipexo.io.logfile import quantise_counts
+
+        if t.size < 2:
+            return {}
+        dt = float(np.round(np.median(np.diff(t)), 9))
+        if not dt > 0:
+            return {}
+        values, counts = quantise_counts(t, dt)
+        if not np.array_equal(values, t):
+            return {}
+        if counts is not None:
+            self.counts["t_s"] = counts
+        return {"t_s": dt}
 
 
 def _clock_scale(t: np.ndarray) -> dict[str, float]:
-    """{"t_s": sample interval} when the clock is exactly counts x that interval (the twin's
-    k x 1 ms), so it is stored as counts losslessly (~15x smaller, cheaper to write); else {}."""
-    from hipexo.io.logfile import quantise
-
-    if t.size < 2:
-        return {}
-    dt = float(np.round(np.median(np.diff(t)), 9))
-    return {"t_s": dt} if dt > 0 and np.array_equal(quantise(t, dt), t) else {}
+    """`_Quantiser.clock_scale` on its own."""
+    return _Quantiser().clock_scale(t)
 
 
 def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
@@ -93,27 +115,33 @@ def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
     """
     from hipexo.io.logfile import write_log
 
+    res = RECORDING_RESOLUTION
     folder = Path(folder)
     t = np.asarray(t_s, dtype=np.float64)
-    force = {leg: np.column_stack([_q(force_n[leg][:, j], "force_n") for j in range(3)])
-             for leg in LEGS}
-    cop = {leg: np.column_stack([_q(cop_m[leg][:, 0], "cop_m"), np.zeros(t.size),
-                                 _q(cop_m[leg][:, 2], "cop_m")]) for leg in LEGS}
+    qg = _Quantiser()  # grf.h5
+    force = {leg: np.column_stack([qg(force_n[leg][:, j], res["force_n"], f"{_AXES[axis]}_{leg}")
+                                   for j, axis in enumerate("xyz")]) for leg in LEGS}
+    cop = {leg: np.column_stack([qg(cop_m[leg][:, 0], res["cop_m"], f"cop_x_m_{leg}"),
+                                 np.zeros(t.size), qg(cop_m[leg][:, 2], res["cop_m"], f"cop_z_m_{leg}")])
+           for leg in LEGS}
     tm = np.asarray(moment_t_s, dtype=np.float64)
-    mom = {leg: _q(np.asarray(hip_flexion_moment_nm)[:, j], "torque_nm") for j, leg in enumerate(LEGS)}
+    qm = _Quantiser()  # moments.h5
+    mom = {leg: qm(np.asarray(hip_flexion_moment_nm)[:, j], res["torque_nm"], f"{MOMENT_SIGNAL}_{leg}")
+           for j, leg in enumerate(LEGS)}
     if "h5" in formats:
         sig = {"t_s": t}
         for leg in LEGS:
             for j, axis in enumerate("xyz"):
                 sig[f"{_AXES[axis]}_{leg}"] = force[leg][:, j]
             sig[f"cop_x_m_{leg}"], sig[f"cop_z_m_{leg}"] = cop[leg][:, 0], cop[leg][:, 2]
-        scales = {k: RECORDING_RESOLUTION["cop_m" if k.startswith("cop") else "force_n"]
-                  for k in sig if k != "t_s"} | _clock_scale(t)
-        write_log(folder / L.GRF_BINARY, sig, simulated=simulated, config=config, scales=scales, compress=True)
+        scales = {k: res["cop_m" if k.startswith("cop") else "force_n"]
+                  for k in sig if k != "t_s"} | qg.clock_scale(t)
+        write_log(folder / L.GRF_BINARY, sig, simulated=simulated, config=config, scales=scales,
+                  compress=True, counts=qg.counts)
         msig = {"t_s": tm, **{f"{MOMENT_SIGNAL}_{leg}": mom[leg] for leg in LEGS}}
         write_log(folder / L.MOMENTS_BINARY, msig, simulated=simulated, config=config,
-                  scales={k: RECORDING_RESOLUTION["torque_nm"] for k in msig
-                          if k != "t_s"} | _clock_scale(tm), compress=True)
+                  scales={k: res["torque_nm"] for k in msig if k != "t_s"} | qm.clock_scale(tm),
+                  compress=True, counts=qm.counts)
     if "mot" in formats:
         L.write_grf(folder / L.GRF_FILE, t, force, cop, simulated=simulated)
     if "sto" in formats:
@@ -123,10 +151,12 @@ def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
     if exo_signals is not None:
         kinds = {k: kind for k, v in exo_signals.items() if k != "t_s"
                  and (kind := _exo_kind(k)) is not None and np.asarray(v).dtype.kind == "f"}
-        stored = {k: (_q(v, kinds[k]) if k in kinds else v) for k, v in exo_signals.items()}
+        qe = _Quantiser()  # exo.h5
+        stored = {k: (qe(v, res[kinds[k]], k) if k in kinds else v) for k, v in exo_signals.items()}
         write_log(folder / L.EXO_FILES[0], stored, simulated=simulated, config=config,
-                  scales={k: RECORDING_RESOLUTION[kind] for k, kind in kinds.items()}
-                  | _clock_scale(np.asarray(stored["t_s"], dtype=np.float64)), compress=True)
+                  scales={k: res[kind] for k, kind in kinds.items()}
+                  | qe.clock_scale(np.asarray(stored["t_s"], dtype=np.float64)), compress=True,
+                  counts=qe.counts)
         te = np.asarray(stored["t_s"], dtype=np.float64)
         rec.exo_force = (te, {leg: stored[f"measured_force_n_{leg}"] for leg in LEGS})
         if all(f"actual_torque_nm_{leg}" in stored for leg in LEGS):
