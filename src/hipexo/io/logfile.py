@@ -72,17 +72,33 @@ def signal_unit(name: str) -> str:
     return PER_LEG_SIGNALS.get(base, "")
 
 
-def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict | None) -> None:
-    f.attrs["format"] = FORMAT
-    f.attrs["format_version"] = FORMAT_VERSION
-    f.attrs["hipexo_version"] = __version__
-    f.attrs["simulated"] = np.uint8(bool(simulated))
+def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict | None,
+                version: int = FORMAT_VERSION) -> None:
+    _new_attr(f, "format", FORMAT)
+    _new_attr(f, "format_version", version)
+    _new_attr(f, "hipexo_version", __version__)
+    _new_attr(f, "simulated", np.uint8(bool(simulated)))
     if simulated:
-        f.attrs["label"] = SIMULATED_LABEL
-    f.attrs["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
-    f.attrs["config_json"] = json.dumps(config or {}, default=str)
+        _new_attr(f, "label", SIMULATED_LABEL)
+    _new_attr(f, "created_utc", datetime.now(UTC).isoformat(timespec="seconds"))
+    _new_attr(f, "config_json", json.dumps(config or {}, default=str))
     for key, value in (attrs or {}).items():
         f.attrs[key] = value
+
+
+def _new_attr(obj: h5py.HLObject, name: str, value: str | int | float | np.generic) -> None:
+    """Create the scalar attribute `name` (new on `obj`) as ``obj.attrs[name] = value`` would,
+    with the same HDF5 type (a str as variable-length UTF-8), through h5py's low-level calls:
+    a third of the time, and a log writes ~150 of them."""
+    from h5py import h5a, h5s, h5t
+
+    if isinstance(value, str):
+        arr = np.array(value, dtype=h5py.string_dtype())
+        tid = h5t.py_create(arr.dtype, logical=True)
+    else:
+        arr = np.asarray(value)
+        tid = h5t.py_create(arr.dtype)
+    h5a.create(obj.id, name.encode(), tid, h5s.create(h5s.SCALAR)).write(arr)
 
 
 def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
@@ -98,13 +114,25 @@ def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
 PROBE_VALUES = 2048  # values whose packed size decides delta coding (a few ms a trial)
 
 
-def _packed_size(a: np.ndarray) -> int:
-    """Size of the first `PROBE_VALUES` values after HDF5's shuffle and gzip level 1 (an
-    estimate; it only chooses the coding, the values stored are exact either way)."""
-    import zlib
+def _deflate(raw: bytes) -> bytes:
+    """A zlib stream (RFC 1950) of `raw` at level 1: what HDF5's gzip filter stores and any
+    HDF5 reader inflates. ISA-L's deflate (`isal`) writes it ~5x faster than zlib's level 1,
+    ~5 % larger (the compression is most of a compact log's writing time)."""
+    from isal import isal_zlib
 
-    head = np.ascontiguousarray(a[:PROBE_VALUES])
-    return len(zlib.compress(head.view(np.uint8).reshape(-1, a.itemsize).T.tobytes(), 1))
+    return isal_zlib.compress(raw, 1)
+
+
+def _shuffled(a: np.ndarray) -> bytes:
+    """The bytes of `a` as HDF5's shuffle filter arranges them (byte 0 of every value, then
+    byte 1, ...)."""
+    return a.view(np.uint8).reshape(-1, a.itemsize).T.tobytes() if a.itemsize > 1 else a.tobytes()
+
+
+def _packed_size(a: np.ndarray) -> int:
+    """Size of the first `PROBE_VALUES` values after shuffle and deflate (an estimate; it only
+    chooses the coding, the values stored are exact either way)."""
+    return len(_deflate(_shuffled(np.ascontiguousarray(a[:PROBE_VALUES]))))
 
 
 def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool, int]:
@@ -164,9 +192,8 @@ def write_log(
     scales, known = scales or {}, counts or {}
     filters = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if compress else {}
     with h5py.File(path, "w") as f:
-        _root_attrs(f, simulated, config, attrs)
-        if scales:
-            f.attrs["format_version"] = COMPACT_FORMAT_VERSION
+        _root_attrs(f, simulated, config, attrs,
+                    COMPACT_FORMAT_VERSION if scales else FORMAT_VERSION)
         for name, values in signals.items():
             arr = np.asarray(values)
             c = None if name not in scales else (
@@ -180,30 +207,26 @@ def write_log(
             else:
                 ds = f.create_dataset(name, data=stored, maxshape=(None,), chunks=(chunk,))
             if description := signal_unit(name):
-                ds.attrs["description"] = description
+                _new_attr(ds, "description", description)
             if c is not None:
-                ds.attrs["scale"] = float(scales[name])
+                _new_attr(ds, "scale", float(scales[name]))
                 if delta:
-                    ds.attrs["delta"] = np.uint8(1)
+                    _new_attr(ds, "delta", np.uint8(1))
                     if first:
-                        ds.attrs["first"] = np.int64(first)
+                        _new_attr(ds, "first", np.int64(first))
     return path
 
 
 def _write_deflated(ds: h5py.Dataset, values: np.ndarray, chunk: int) -> None:
     """Write `values` into `ds` (made with shuffle + gzip level 1, chunks of `chunk`) chunk by
-    chunk, shuffled and deflated here: the bytes HDF5's own filters would store (any reader
-    undoes them), without its per-chunk pipeline, a quarter of a compact log's writing time."""
-    import zlib
-
+    chunk, shuffled and deflated here (`_deflate`): chunks in the format of HDF5's own filters,
+    which any reader undoes."""
     a = np.ascontiguousarray(values)
     for i in range(0, len(a), chunk):
         block = a[i:i + chunk]
         if len(block) < chunk:  # HDF5 stores an edge chunk at full size
             block = np.concatenate([block, np.zeros(chunk - len(block), dtype=a.dtype)])
-        raw = block.view(np.uint8).reshape(-1, a.itemsize).T.tobytes() if a.itemsize > 1 \
-            else block.tobytes()
-        ds.id.write_direct_chunk((i,), zlib.compress(raw, 1))
+        ds.id.write_direct_chunk((i,), _deflate(_shuffled(block)))
 
 
 def _values(ds: h5py.Dataset) -> np.ndarray:
