@@ -205,12 +205,16 @@ def analyse_trial(
     lever_arm_m: float = LEVER_ARM_M,
     max_outside_fraction: float = OUTLIER_MAX_OUTSIDE_FRACTION,
     n_points: int = STRIDE_POINTS,
+    compiled_filter: bool = False,
 ) -> TrialResult:
     """Analyse one trial (see the module docstring). Forces (n, 3) in the hipexo GRF frame, N.
 
     hip_flexion_moment_nm : inverse-dynamics hip moments (flexion positive, OpenSim), Nm.
     exo_force_n : load-cell cable force, N. hip_flexion_angle_rad : hip angles, rad.
     cutoff_hz : GRF (and load-cell) low-pass; None = use the forces as given.
+    compiled_filter : low-pass with the compiled kernel (`filtering.lowpass`'s ``compiled``:
+    the same numbers to the last bit, faster; it imports numba, so it is for the study's
+    workers, not a small ``hipexo biomech``).
     """
     t = np.asarray(t_s, dtype=float)
     forces = {"r": np.asarray(grf_right_n, dtype=float), "l": np.asarray(grf_left_n, dtype=float)}
@@ -230,9 +234,14 @@ def analyse_trial(
     fs = _rate(t)
     events = {leg: contact_events(t, forces[leg][:, 1], threshold_n) for leg in LEGS}
     if cutoff_hz:
-        forces = {leg: lowpass(f, fs, cutoff_hz) for leg, f in forces.items()}
+        # both legs' columns in one call (each column is filtered on its own)
+        both = lowpass(np.hstack([forces[leg] for leg in LEGS]), fs, cutoff_hz,
+                       compiled=compiled_filter)
+        forces = {leg: both[:, 3 * j:3 * j + 3] for j, leg in enumerate(LEGS)}
         if exo is not None:
-            exo = (exo[0], {leg: lowpass(x, _rate(exo[0]), cutoff_hz) for leg, x in exo[1].items()})
+            both = lowpass(np.column_stack([exo[1][leg] for leg in LEGS]), _rate(exo[0]),
+                           cutoff_hz, compiled=compiled_filter)
+            exo = (exo[0], {leg: both[:, j] for j, leg in enumerate(LEGS)})
     # Strides must lie inside every signal's time span.
     starts = [t[0]] + [s[0][0] for s in (moments, exo, angles) if s is not None]
     ends = [t[-1]] + [s[0][-1] for s in (moments, exo, angles) if s is not None]

@@ -136,19 +136,18 @@ def com_velocity(
     acc[:, 1] -= GRAVITY_M_PER_S2
     cum = cumulative_trapezoid(acc, t, axis=0, initial=0.0)
     n_strides = len(idx) - 1
-    seg = np.full(len(t), -1)
-    seg[idx[0] : idx[-1]] = np.repeat(np.arange(n_strides), np.diff(idx))
-    inside = seg >= 0
-    k = seg[inside]
-    i0 = idx[:-1][k]
+    # the strides cover samples idx[0]..idx[-1]-1 in one run: slices, no masks
+    inside = slice(idx[0], idx[-1])
+    lengths = np.diff(idx)
+    k = np.repeat(np.arange(n_strides), lengths)  # stride of each inside sample
+    i0 = np.repeat(idx[:-1], lengths)  # its first sample
     v = cum[inside] - cum[i0]
     if detrend:
         i1 = idx[1:]
         slope = (cum[i1] - cum[idx[:-1]]) / (t[i1] - t[idx[:-1]])[:, None]
         v -= slope[k] * (t[inside] - t[i0])[:, None]
-    counts = np.bincount(k, minlength=n_strides)
     mean = np.stack([np.bincount(k, weights=v[:, j], minlength=n_strides) for j in range(3)], axis=1)
-    mean /= counts[:, None]
+    mean /= lengths[:, None]
     target = np.array([belt_speed_m_per_s, 0.0, 0.0])
     out = np.full((len(t), 3), np.nan)
     out[inside] = v - mean[k] + target

@@ -90,9 +90,11 @@ def analyse_recordings(rec: TrialRecordings, participant: str, condition: str, k
     if rec.exo_force is None and kind != "no_exo":
         raise InputError(f"{folder}: no exoskeleton force file (exo.h5, exo_force.csv or .sto)")
     try:
+        # the study's workers have numba loaded (the twin): the compiled filter, same numbers
         res = analyse_trial(t, rec.grf_n["r"], rec.grf_n["l"], mass_kg=mass,
                             belt_speed_m_per_s=belt_speed_m_per_s,
-                            hip_flexion_moment_nm=rec.moments, exo_force_n=rec.exo_force)
+                            hip_flexion_moment_nm=rec.moments, exo_force_n=rec.exo_force,
+                            compiled_filter=True)
     except InputError as exc:
         raise InputError(f"{folder}: {exc}") from None
     summary = res.summary()
