@@ -196,10 +196,10 @@ def curve_bursts(
     sign = np.sign(p)
     nz = np.where(sign != 0, np.arange(len(p)), 0)
     sign = sign[np.maximum.accumulate(nz)]
-    starts = np.flatnonzero(np.r_[True, sign[1:] != sign[:-1]])
+    starts = np.flatnonzero(np.concatenate(([True], sign[1:] != sign[:-1])))
     work = np.add.reduceat(p * dx, starts)
     lobe_sign = sign[starts]
-    ends = np.r_[starts[1:], len(p)]
+    ends = np.append(starts[1:], len(p))
     lobe_spans = [[(x[a], x[b - 1] + dx[b - 1])] for a, b in zip(starts, ends, strict=True)]
     if len(work) > 1 and lobe_sign[0] == lobe_sign[-1]:
         # Cyclic stride: the lobe cut by the window's end (e.g. collision before the detected
@@ -213,7 +213,7 @@ def curve_bursts(
     spans: dict[str, list[tuple[float, float]]] = {name: [] for name in BURSTS}
     if total == 0 or len(sig) == 0:
         return StrideBursts({**{n: np.nan for n in BURSTS}, "other": np.nan}, spans, 0)
-    cum = np.r_[0.0, np.cumsum(work)]
+    cum = np.concatenate(([0.0], np.cumsum(work)))
     # Bursts: runs of significant lobes with the same sign (small lobes inside them included).
     groups: list[list[int]] = [[sig[0], sig[0]]]
     for j in sig[1:]:

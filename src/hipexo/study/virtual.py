@@ -102,7 +102,7 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
                       duration, seed)
         signals, hs, metrics = r.signals, r.heel_strikes_s, r.metrics
         t = signals["t_s"]
-        angle = np.column_stack([signals["hip_angle_rad_r"], signals["hip_angle_rad_l"]])
+        angle = None  # stacked below, over the recorded window only
         grf = np.column_stack([signals["grf_vertical_n_r"], signals["grf_vertical_n_l"]])
     t_sim = time.perf_counter() - t0
     # The walker adapts its gait to the assistance (PLANTED: the paper's eq. 3-5), to the
@@ -141,7 +141,9 @@ def simulate_trial(task: dict) -> tuple[dict, TrialRecordings]:
         tuple(task.get("formats", RECORDING_FORMATS)), simulated=True,
         config={"participant": p.participant, "condition": task["condition"]})
     # biological hip work with assistance (bio) and of the unassisted walker (normative)
-    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle[win], normative, normative - bio)
+    angle_win = angle[win] if angle is not None else np.column_stack(
+        [signals["hip_angle_rad_r"][win], signals["hip_angle_rad_l"][win]])
+    pos, neg, pos0, neg0 = hip_work_rates_w(t[win], angle_win, normative, normative - bio)
     info = {
         "participant": p.participant, "condition": task["condition"], "kind": kind,
         "simulated": True, "label": SIMULATED_LABEL, "seed": seed, "duration_s": duration,
