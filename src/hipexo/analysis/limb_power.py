@@ -136,21 +136,21 @@ def com_velocity(
     acc[:, 1] -= GRAVITY_M_PER_S2
     cum = cumulative_trapezoid(acc, t, axis=0, initial=0.0)
     n_strides = len(idx) - 1
-    # the strides cover samples idx[0]..idx[-1]-1 in one run: slices, no masks
+    # the strides cover samples idx[0]..idx[-1]-1 in one run: slices, and per-stride values
+    # repeated over their samples (the same numbers as indexing, without the gathers)
     inside = slice(idx[0], idx[-1])
     lengths = np.diff(idx)
     k = np.repeat(np.arange(n_strides), lengths)  # stride of each inside sample
-    i0 = np.repeat(idx[:-1], lengths)  # its first sample
-    v = cum[inside] - cum[i0]
+    v = cum[inside] - np.repeat(cum[idx[:-1]], lengths, axis=0)
     if detrend:
         i1 = idx[1:]
         slope = (cum[i1] - cum[idx[:-1]]) / (t[i1] - t[idx[:-1]])[:, None]
-        v -= slope[k] * (t[inside] - t[i0])[:, None]
+        v -= np.repeat(slope, lengths, axis=0) * (t[inside] - np.repeat(t[idx[:-1]], lengths))[:, None]
     mean = np.stack([np.bincount(k, weights=v[:, j], minlength=n_strides) for j in range(3)], axis=1)
     mean /= lengths[:, None]
     target = np.array([belt_speed_m_per_s, 0.0, 0.0])
     out = np.full((len(t), 3), np.nan)
-    out[inside] = v - mean[k] + target
+    out[inside] = v - np.repeat(mean, lengths, axis=0) + target
     return out
 
 

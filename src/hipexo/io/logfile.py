@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 from datetime import UTC, datetime
+from functools import lru_cache
 from pathlib import Path
 
 import h5py
@@ -90,15 +91,25 @@ def _new_attr(obj: h5py.HLObject, name: str, value: str | int | float | np.gener
     """Create the scalar attribute `name` (new on `obj`) as ``obj.attrs[name] = value`` would,
     with the same HDF5 type (a str as variable-length UTF-8), through h5py's low-level calls:
     a third of the time, and a log writes ~150 of them."""
-    from h5py import h5a, h5s, h5t
+    from h5py import h5a
 
-    if isinstance(value, str):
-        arr = np.array(value, dtype=h5py.string_dtype())
-        tid = h5t.py_create(arr.dtype, logical=True)
-    else:
-        arr = np.asarray(value)
-        tid = h5t.py_create(arr.dtype)
-    h5a.create(obj.id, name.encode(), tid, h5s.create(h5s.SCALAR)).write(arr)
+    arr = np.array(value, dtype=h5py.string_dtype()) if isinstance(value, str) else np.asarray(value)
+    h5a.create(obj.id, name.encode(), _attr_type(arr.dtype), _scalar_space()).write(arr)
+
+
+@lru_cache(maxsize=16)
+def _attr_type(dtype: np.dtype):
+    """The HDF5 type h5py gives an attribute of `dtype` (made once per dtype)."""
+    from h5py import h5t
+
+    return h5t.py_create(dtype, logical=True)
+
+
+@lru_cache(maxsize=1)
+def _scalar_space():
+    from h5py import h5s
+
+    return h5s.create(h5s.SCALAR)
 
 
 def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
