@@ -23,6 +23,7 @@ def test_deflated_chunks_read_back_through_hdf5s_own_filters(tmp_path, n):
         for name in sig:
             ds = f[name]
             assert ds.compression == "gzip" and ds.shuffle and ds.shape == (n,)
+            assert ds.maxshape == (None,) and ds.chunks == (min(n, 65536),)  # appendable
             if name == "raw":
                 assert np.array_equal(ds[()], sig["raw"])
     got, _ = read_log(path)

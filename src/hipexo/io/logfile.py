@@ -33,6 +33,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from h5py import h5s
 
 from hipexo import __version__
 from hipexo.config.defaults import SIMULATED_LABEL
@@ -94,12 +95,12 @@ def _new_attr(obj: h5py.HLObject, name: str, value: str | int | float | np.gener
     from h5py import h5a
 
     arr = np.array(value, dtype=h5py.string_dtype()) if isinstance(value, str) else np.asarray(value)
-    h5a.create(obj.id, name.encode(), _attr_type(arr.dtype), _scalar_space()).write(arr)
+    h5a.create(obj.id, name.encode(), _hdf5_type(arr.dtype), _scalar_space()).write(arr)
 
 
 @lru_cache(maxsize=16)
-def _attr_type(dtype: np.dtype):
-    """The HDF5 type h5py gives an attribute of `dtype` (made once per dtype)."""
+def _hdf5_type(dtype: np.dtype):
+    """The HDF5 type h5py gives an attribute or dataset of `dtype` (made once per dtype)."""
     from h5py import h5t
 
     return h5t.py_create(dtype, logical=True)
@@ -107,8 +108,6 @@ def _attr_type(dtype: np.dtype):
 
 @lru_cache(maxsize=1)
 def _scalar_space():
-    from h5py import h5s
-
     return h5s.create(h5s.SCALAR)
 
 
@@ -201,7 +200,6 @@ def write_log(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scales, known = scales or {}, counts or {}
-    filters = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if compress else {}
     with h5py.File(path, "w") as f:
         _root_attrs(f, simulated, config, attrs,
                     COMPACT_FORMAT_VERSION if scales else FORMAT_VERSION)
@@ -211,12 +209,11 @@ def write_log(
                 known[name] if name in known else counts_of(arr, scales[name]))
             stored, delta, first = (arr, False, 0) if c is None else _encode(c)
             chunk = min(max(len(arr), 1), 65536 if compress else 8192)
+            ds = _new_dataset(f, name, stored, chunk, compress)
             if compress:
-                ds = f.create_dataset(name, shape=stored.shape, dtype=stored.dtype,
-                                      maxshape=(None,), chunks=(chunk,), **filters)
                 _write_deflated(ds, stored, chunk)
-            else:
-                ds = f.create_dataset(name, data=stored, maxshape=(None,), chunks=(chunk,))
+            elif len(stored):
+                ds.id.write(h5s.ALL, h5s.ALL, np.ascontiguousarray(stored))
             if description := signal_unit(name):
                 _new_attr(ds, "description", description)
             if c is not None:
@@ -226,6 +223,33 @@ def write_log(
                     if first:
                         _new_attr(ds, "first", np.int64(first))
     return path
+
+
+def _new_dataset(f: h5py.File, name: str, values: np.ndarray, chunk: int,
+                 compress: bool) -> h5py.Dataset:
+    """An empty 1-D dataset for `values`, resizable, in chunks of `chunk` (shuffle + gzip level
+    1 when `compress`): what ``f.create_dataset(name, shape, dtype, maxshape=(None,),
+    chunks=(chunk,), compression="gzip", compression_opts=1, shuffle=True)`` makes (h5py's
+    defaults too: no timestamps), with the creation properties made once per setting."""
+    from h5py import h5d
+
+    space = h5s.create_simple((len(values),), (h5s.UNLIMITED,))
+    dsid = h5d.create(f.id, name.encode(), _hdf5_type(values.dtype), space,
+                      dcpl=_creation_properties(chunk, compress))
+    return h5py.Dataset(dsid)
+
+
+@lru_cache(maxsize=64)
+def _creation_properties(chunk: int, compress: bool):
+    from h5py import h5p
+
+    dcpl = h5p.create(h5p.DATASET_CREATE)
+    dcpl.set_chunk((chunk,))
+    if compress:
+        dcpl.set_shuffle()
+        dcpl.set_deflate(1)
+    dcpl.set_obj_track_times(False)
+    return dcpl
 
 
 def _write_deflated(ds: h5py.Dataset, values: np.ndarray, chunk: int) -> None:
