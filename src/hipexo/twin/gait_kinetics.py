@@ -165,33 +165,35 @@ def belt_kinetics(
         dur[cut] = typical
         dur[0] = 1.0
         # per-sample work from the first sample of the contact under `start` (whole contacts:
-        # a contact's sums below see all its samples, in order, so they are the whole record's)
+        # a contact's sums below see all its samples, in order, so they are the whole record's),
+        # on the stance samples only (in swing every output is zero, the vertical force as is)
         lo = start
         if on_all[start]:
             lo = int(first[np.searchsorted(first[1:], start, side="right")])
-        keep = slice(start - lo, None)
-        on, f, tt = on_all[lo:], f_all[lo:], t[lo:]
-        ids = np.where(on, np.cumsum(rise[lo:]) + int(rise[:lo].sum()), 0)
-        s = np.where(on, (tt - t_on[ids]) / dur[ids], 0.0)
-        w = np.where(on, np.clip(f, 0.0, None), 0.0) / weight_n
-        shape = np.where(on, _FORE_AFT(np.clip(s, 0.0, 1.0)), 0.0)
+        stance = np.flatnonzero(on_all[lo:])
+        ids = (np.cumsum(rise[lo:]) + int(rise[:lo].sum()))[stance]
+        f = f_all[lo:][stance]
+        s = (t[lo:][stance] - t_on[ids]) / dur[ids]
+        w = np.clip(f, 0.0, None) / weight_n
+        s01 = np.clip(s, 0.0, 1.0)
+        shape = _FORE_AFT(s01)
         shape = np.where(shape > 0.0, push_off_gain * shape, shape)  # propulsive lobe
-        c = np.bincount(ids, weights=shape, minlength=n_c + 1) / np.maximum(
-            np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
+        w_sum = np.maximum(np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
+        c = np.bincount(ids, weights=shape, minlength=n_c + 1) / w_sum
         c[cut] = 0.0  # a contact cut by the record's edge: its impulse is unknown anyway
-        fx[:, j] = np.where(on, fore_aft_peak_bw * weight_n * (shape - c[ids] * w), 0.0)[keep]
+        out = stance >= start - lo  # the stance samples returned, and where they go
+        at = stance[out] - (start - lo)
+        fx[at, j] = (fore_aft_peak_bw * weight_n * (shape - c[ids] * w))[out]
         if valley_bw != 0.0:  # deeper mid-stance valley, same vertical impulse per contact
-            q = np.where(on, np.exp(-0.5 * ((np.clip(s, 0.0, 1.0) - 0.5) / 0.1) ** 2), 0.0)
-            cq = np.bincount(ids, weights=q, minlength=n_c + 1) / np.maximum(
-                np.bincount(ids, weights=w, minlength=n_c + 1), 1e-12)
+            q = np.exp(-0.5 * ((s01 - 0.5) / 0.1) ** 2)
+            cq = np.bincount(ids, weights=q, minlength=n_c + 1) / w_sum
             cq[cut] = 0.0
-            fy[:, j] = np.where(on, f - valley_bw * weight_n * (q - cq[ids] * w), f)[keep]
-        fz[:, j] = np.where(on, -side * mediolateral_fraction * weight_n * w, 0.0)[keep]
+            fy[at, j] = (f - valley_bw * weight_n * (q - cq[ids] * w))[out]
+        fz[at, j] = (-side * mediolateral_fraction * weight_n * w)[out]
         stance_s = dur[ids]
         x_hs = 0.5 * (belt_speed_m_per_s * stance_s - FOOT_LENGTH_M)
-        cx[:, j] = np.where(on, x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s,
-                            0.0)[keep]
-        cz[:, j] = np.where(on, side * 0.5 * STEP_WIDTH_M, 0.0)[keep]
+        cx[at, j] = (x_hs - belt_speed_m_per_s * s * stance_s + FOOT_LENGTH_M * s)[out]
+        cz[at, j] = side * 0.5 * STEP_WIDTH_M
     return BeltKinetics(t_s=t[start:], force_x_n=fx, force_y_n=fy, force_z_n=fz, cop_x_m=cx,
                         cop_z_m=cz)
 
