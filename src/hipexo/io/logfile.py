@@ -115,8 +115,8 @@ def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
     """Integer counts (int32) of `values` at resolution `scale` as a compact log stores them,
     or None when they do not fit one (non-finite values, beyond int32)."""
     counts = np.rint(np.asarray(values, dtype=np.float64) / scale)
-    # one reduction for both checks: NaN fails the comparison, +-inf exceeds the bound
-    if counts.size and not np.abs(counts).max() < 2**30:  # so that their differences fit too
+    # the extremes answer both checks: NaN fails the comparisons, +-inf exceeds the bound
+    if counts.size and not (-(2**30) < counts.min() and counts.max() < 2**30):  # differences fit too
         return None
     return counts.astype(np.int32)
 
@@ -150,9 +150,9 @@ def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool, int]:
     (then `first` is the first count and the stored first difference 0); int16 when they fit
     (half the bytes for the compressor, the costly part of writing a trial)."""
     first = int(counts[0]) if counts.size else 0
-    diffs = np.diff(counts, prepend=np.int32(first)).astype(np.int32)
+    diffs = np.diff(counts, prepend=np.int32(first)).astype(np.int32, copy=False)
     stored, delta = (diffs, True) if _packed_size(diffs) < _packed_size(counts) else (counts, False)
-    if stored.size and np.abs(stored).max() < 2**15:
+    if stored.size and -(2**15) < stored.min() and stored.max() < 2**15:
         stored = stored.astype(np.int16)
     return stored, delta, first if delta else 0
 
