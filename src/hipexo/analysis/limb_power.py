@@ -136,22 +136,21 @@ def com_velocity(
     acc[:, 1] -= GRAVITY_M_PER_S2
     cum = cumulative_trapezoid(acc, t, axis=0, initial=0.0)
     n_strides = len(idx) - 1
-    seg = np.full(len(t), -1)
-    seg[idx[0] : idx[-1]] = np.repeat(np.arange(n_strides), np.diff(idx))
-    inside = seg >= 0
-    k = seg[inside]
-    i0 = idx[:-1][k]
-    v = cum[inside] - cum[i0]
+    # the strides cover samples idx[0]..idx[-1]-1 in one run: slices, and per-stride values
+    # repeated over their samples (the same numbers as indexing, without the gathers)
+    inside = slice(idx[0], idx[-1])
+    lengths = np.diff(idx)
+    k = np.repeat(np.arange(n_strides), lengths)  # stride of each inside sample
+    v = cum[inside] - np.repeat(cum[idx[:-1]], lengths, axis=0)
     if detrend:
         i1 = idx[1:]
         slope = (cum[i1] - cum[idx[:-1]]) / (t[i1] - t[idx[:-1]])[:, None]
-        v -= slope[k] * (t[inside] - t[i0])[:, None]
-    counts = np.bincount(k, minlength=n_strides)
+        v -= np.repeat(slope, lengths, axis=0) * (t[inside] - np.repeat(t[idx[:-1]], lengths))[:, None]
     mean = np.stack([np.bincount(k, weights=v[:, j], minlength=n_strides) for j in range(3)], axis=1)
-    mean /= counts[:, None]
+    mean /= lengths[:, None]
     target = np.array([belt_speed_m_per_s, 0.0, 0.0])
     out = np.full((len(t), 3), np.nan)
-    out[inside] = v - mean[k] + target
+    out[inside] = v - np.repeat(mean, lengths, axis=0) + target
     return out
 
 
@@ -197,10 +196,10 @@ def curve_bursts(
     sign = np.sign(p)
     nz = np.where(sign != 0, np.arange(len(p)), 0)
     sign = sign[np.maximum.accumulate(nz)]
-    starts = np.flatnonzero(np.r_[True, sign[1:] != sign[:-1]])
+    starts = np.flatnonzero(np.concatenate(([True], sign[1:] != sign[:-1])))
     work = np.add.reduceat(p * dx, starts)
     lobe_sign = sign[starts]
-    ends = np.r_[starts[1:], len(p)]
+    ends = np.append(starts[1:], len(p))
     lobe_spans = [[(x[a], x[b - 1] + dx[b - 1])] for a, b in zip(starts, ends, strict=True)]
     if len(work) > 1 and lobe_sign[0] == lobe_sign[-1]:
         # Cyclic stride: the lobe cut by the window's end (e.g. collision before the detected
@@ -214,7 +213,7 @@ def curve_bursts(
     spans: dict[str, list[tuple[float, float]]] = {name: [] for name in BURSTS}
     if total == 0 or len(sig) == 0:
         return StrideBursts({**{n: np.nan for n in BURSTS}, "other": np.nan}, spans, 0)
-    cum = np.r_[0.0, np.cumsum(work)]
+    cum = np.concatenate(([0.0], np.cumsum(work)))
     # Bursts: runs of significant lobes with the same sign (small lobes inside them included).
     groups: list[list[int]] = [[sig[0], sig[0]]]
     for j in sig[1:]:

@@ -28,10 +28,12 @@ from __future__ import annotations
 
 import json
 from datetime import UTC, datetime
+from functools import lru_cache
 from pathlib import Path
 
 import h5py
 import numpy as np
+from h5py import h5s
 
 from hipexo import __version__
 from hipexo.config.defaults import SIMULATED_LABEL
@@ -72,26 +74,49 @@ def signal_unit(name: str) -> str:
     return PER_LEG_SIGNALS.get(base, "")
 
 
-def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict | None) -> None:
-    f.attrs["format"] = FORMAT
-    f.attrs["format_version"] = FORMAT_VERSION
-    f.attrs["hipexo_version"] = __version__
-    f.attrs["simulated"] = np.uint8(bool(simulated))
+def _root_attrs(f: h5py.File, simulated: bool, config: dict | None, attrs: dict | None,
+                version: int = FORMAT_VERSION) -> None:
+    _new_attr(f, "format", FORMAT)
+    _new_attr(f, "format_version", version)
+    _new_attr(f, "hipexo_version", __version__)
+    _new_attr(f, "simulated", np.uint8(bool(simulated)))
     if simulated:
-        f.attrs["label"] = SIMULATED_LABEL
-    f.attrs["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
-    f.attrs["config_json"] = json.dumps(config or {}, default=str)
+        _new_attr(f, "label", SIMULATED_LABEL)
+    _new_attr(f, "created_utc", datetime.now(UTC).isoformat(timespec="seconds"))
+    _new_attr(f, "config_json", json.dumps(config or {}, default=str))
     for key, value in (attrs or {}).items():
         f.attrs[key] = value
 
 
-def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
-    """Integer counts of `values` at resolution `scale`, or None when they do not fit one."""
-    x = np.asarray(values, dtype=np.float64)
-    if not np.isfinite(x).all():
-        return None
-    counts = np.rint(x / scale)
-    if counts.size and np.abs(counts).max() >= 2**30:  # so that their differences fit too
+def _new_attr(obj: h5py.HLObject, name: str, value: str | int | float | np.generic) -> None:
+    """Create the scalar attribute `name` (new on `obj`) as ``obj.attrs[name] = value`` would,
+    with the same HDF5 type (a str as variable-length UTF-8), through h5py's low-level calls:
+    a third of the time, and a log writes ~150 of them."""
+    from h5py import h5a
+
+    arr = np.array(value, dtype=h5py.string_dtype()) if isinstance(value, str) else np.asarray(value)
+    h5a.create(obj.id, name.encode(), _hdf5_type(arr.dtype), _scalar_space()).write(arr)
+
+
+@lru_cache(maxsize=16)
+def _hdf5_type(dtype: np.dtype):
+    """The HDF5 type h5py gives an attribute or dataset of `dtype` (made once per dtype)."""
+    from h5py import h5t
+
+    return h5t.py_create(dtype, logical=True)
+
+
+@lru_cache(maxsize=1)
+def _scalar_space():
+    return h5s.create(h5s.SCALAR)
+
+
+def counts_of(values: np.ndarray, scale: float) -> np.ndarray | None:
+    """Integer counts (int32) of `values` at resolution `scale` as a compact log stores them,
+    or None when they do not fit one (non-finite values, beyond int32)."""
+    counts = np.rint(np.asarray(values, dtype=np.float64) / scale)
+    # the extremes answer both checks: NaN fails the comparisons, +-inf exceeds the bound
+    if counts.size and not (-(2**30) < counts.min() and counts.max() < 2**30):  # differences fit too
         return None
     return counts.astype(np.int32)
 
@@ -99,13 +124,25 @@ def _counts(values: np.ndarray, scale: float) -> np.ndarray | None:
 PROBE_VALUES = 2048  # values whose packed size decides delta coding (a few ms a trial)
 
 
-def _packed_size(a: np.ndarray) -> int:
-    """Size of the first `PROBE_VALUES` values after HDF5's shuffle and gzip level 1 (an
-    estimate; it only chooses the coding, the values stored are exact either way)."""
-    import zlib
+def _deflate(raw: bytes) -> bytes:
+    """A zlib stream (RFC 1950) of `raw` at level 1: what HDF5's gzip filter stores and any
+    HDF5 reader inflates. ISA-L's deflate (`isal`) writes it ~5x faster than zlib's level 1,
+    ~5 % larger (the compression is most of a compact log's writing time)."""
+    from isal import isal_zlib
 
-    head = np.ascontiguousarray(a[:PROBE_VALUES])
-    return len(zlib.compress(head.view(np.uint8).reshape(-1, a.itemsize).T.tobytes(), 1))
+    return isal_zlib.compress(raw, 1)
+
+
+def _shuffled(a: np.ndarray) -> bytes:
+    """The bytes of `a` as HDF5's shuffle filter arranges them (byte 0 of every value, then
+    byte 1, ...)."""
+    return a.view(np.uint8).reshape(-1, a.itemsize).T.tobytes() if a.itemsize > 1 else a.tobytes()
+
+
+def _packed_size(a: np.ndarray) -> int:
+    """Size of the first `PROBE_VALUES` values after shuffle and deflate (an estimate; it only
+    chooses the coding, the values stored are exact either way)."""
+    return len(_deflate(_shuffled(np.ascontiguousarray(a[:PROBE_VALUES]))))
 
 
 def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool, int]:
@@ -113,9 +150,9 @@ def _encode(counts: np.ndarray) -> tuple[np.ndarray, bool, int]:
     (then `first` is the first count and the stored first difference 0); int16 when they fit
     (half the bytes for the compressor, the costly part of writing a trial)."""
     first = int(counts[0]) if counts.size else 0
-    diffs = np.diff(counts, prepend=np.int32(first)).astype(np.int32)
+    diffs = np.diff(counts, prepend=np.int32(first)).astype(np.int32, copy=False)
     stored, delta = (diffs, True) if _packed_size(diffs) < _packed_size(counts) else (counts, False)
-    if stored.size and np.abs(stored).max() < 2**15:
+    if stored.size and -(2**15) < stored.min() and stored.max() < 2**15:
         stored = stored.astype(np.int16)
     return stored, delta, first if delta else 0
 
@@ -127,8 +164,16 @@ def _dequantise(counts: np.ndarray, scale: float) -> np.ndarray:
 def quantise(values: np.ndarray, scale: float) -> np.ndarray:
     """The float64 values a compact log stores and `read_log` returns for `values` at
     resolution `scale` (unchanged when they hold non-finite values or exceed int32 counts)."""
-    counts = _counts(values, scale)
-    return np.asarray(values, dtype=np.float64) if counts is None else _dequantise(counts, scale)
+    return quantise_counts(values, scale)[0]
+
+
+def quantise_counts(values: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """(`quantise`'s values, their counts or None): the counts can go to `write_log`
+    (``counts=``), which then stores them without computing them again."""
+    counts = counts_of(values, scale)
+    if counts is None:
+        return np.asarray(values, dtype=np.float64), None
+    return _dequantise(counts, scale), counts
 
 
 def write_log(
@@ -140,41 +185,83 @@ def write_log(
     attrs: dict | None = None,
     scales: dict[str, float] | None = None,
     compress: bool = False,
+    counts: dict[str, np.ndarray] | None = None,
 ) -> Path:
     """Write a complete log in one go (the twin's trials). Returns `path`.
 
     scales : signal name -> resolution (units per count): stored as integer counts (a compact
         log, see the module docstring); compress : gzip (level 1, shuffled) every dataset.
+    counts : the counts (`counts_of`) of some of the scaled signals, when the caller has them
+        already (the values it keeps are ``counts * scale``): not computed a second time.
     """
     lengths = {len(np.asarray(v)) for v in signals.values()}
     if len(lengths) > 1:
         raise ValueError(f"signals have unequal lengths {sorted(lengths)}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    scales = scales or {}
-    filters = {"compression": "gzip", "compression_opts": 1, "shuffle": True} if compress else {}
+    scales, known = scales or {}, counts or {}
     with h5py.File(path, "w") as f:
-        _root_attrs(f, simulated, config, attrs)
-        if scales:
-            f.attrs["format_version"] = COMPACT_FORMAT_VERSION
+        _root_attrs(f, simulated, config, attrs,
+                    COMPACT_FORMAT_VERSION if scales else FORMAT_VERSION)
         for name, values in signals.items():
             arr = np.asarray(values)
-            counts = _counts(arr, scales[name]) if name in scales else None
-            stored, delta, first = (arr, False, 0) if counts is None else _encode(counts)
-            n = max(len(arr), 1)
-            ds = f.create_dataset(
-                name, data=stored, maxshape=(None,),
-                chunks=(min(n, 65536 if compress else 8192),), **filters
-            )
+            c = None if name not in scales else (
+                known[name] if name in known else counts_of(arr, scales[name]))
+            stored, delta, first = (arr, False, 0) if c is None else _encode(c)
+            chunk = min(max(len(arr), 1), 65536 if compress else 8192)
+            ds = _new_dataset(f, name, stored, chunk, compress)
+            if compress:
+                _write_deflated(ds, stored, chunk)
+            elif len(stored):
+                ds.id.write(h5s.ALL, h5s.ALL, np.ascontiguousarray(stored))
             if description := signal_unit(name):
-                ds.attrs["description"] = description
-            if counts is not None:
-                ds.attrs["scale"] = float(scales[name])
+                _new_attr(ds, "description", description)
+            if c is not None:
+                _new_attr(ds, "scale", float(scales[name]))
                 if delta:
-                    ds.attrs["delta"] = np.uint8(1)
+                    _new_attr(ds, "delta", np.uint8(1))
                     if first:
-                        ds.attrs["first"] = np.int64(first)
+                        _new_attr(ds, "first", np.int64(first))
     return path
+
+
+def _new_dataset(f: h5py.File, name: str, values: np.ndarray, chunk: int,
+                 compress: bool) -> h5py.Dataset:
+    """An empty 1-D dataset for `values`, resizable, in chunks of `chunk` (shuffle + gzip level
+    1 when `compress`): what ``f.create_dataset(name, shape, dtype, maxshape=(None,),
+    chunks=(chunk,), compression="gzip", compression_opts=1, shuffle=True)`` makes (h5py's
+    defaults too: no timestamps), with the creation properties made once per setting."""
+    from h5py import h5d
+
+    space = h5s.create_simple((len(values),), (h5s.UNLIMITED,))
+    dsid = h5d.create(f.id, name.encode(), _hdf5_type(values.dtype), space,
+                      dcpl=_creation_properties(chunk, compress))
+    return h5py.Dataset(dsid)
+
+
+@lru_cache(maxsize=64)
+def _creation_properties(chunk: int, compress: bool):
+    from h5py import h5p
+
+    dcpl = h5p.create(h5p.DATASET_CREATE)
+    dcpl.set_chunk((chunk,))
+    if compress:
+        dcpl.set_shuffle()
+        dcpl.set_deflate(1)
+    dcpl.set_obj_track_times(False)
+    return dcpl
+
+
+def _write_deflated(ds: h5py.Dataset, values: np.ndarray, chunk: int) -> None:
+    """Write `values` into `ds` (made with shuffle + gzip level 1, chunks of `chunk`) chunk by
+    chunk, shuffled and deflated here (`_deflate`): chunks in the format of HDF5's own filters,
+    which any reader undoes."""
+    a = np.ascontiguousarray(values)
+    for i in range(0, len(a), chunk):
+        block = a[i:i + chunk]
+        if len(block) < chunk:  # HDF5 stores an edge chunk at full size
+            block = np.concatenate([block, np.zeros(chunk - len(block), dtype=a.dtype)])
+        ds.id.write_direct_chunk((i,), _deflate(_shuffled(block)))
 
 
 def _values(ds: h5py.Dataset) -> np.ndarray:
