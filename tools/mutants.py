@@ -149,6 +149,10 @@ EQUIVALENT = {
     **{("tracking.py", _RESHAPE, _RESHAPE.replace(a, b)):
        "numpy takes any negative size in reshape as the one to infer: -2 works as -1"
        for a, b in (("reshape(-1,", "reshape(- 2,"), ("reshape(-1,", "reshape(~1,"))},
+    ("tracking.py", "for k in range(1, x.size):", "for k in range( 0, x.size):"):
+        "the extra first step adds x0^2 (t[0] - t[-1]) to the running integral from its first"
+        " entry on, so every entry moves by the same constant: the stride energies are"
+        " differences of two entries",
     ("tracking.py", "for a in (sos, zi):", "for a in []:"):
         "the write flags only guard the private cache: the cached arrays are only read (by the"
         " compiled filter), so leaving them writable changes no result",
