@@ -424,3 +424,11 @@ def test_oscillation_energy_of_a_stride_from_the_first_sample_is_the_trapezoid_i
         ref = np.trapezoid(hp[a:b + 1] ** 2, t[a:b + 1])
         assert levels[k] == pytest.approx(ref, rel=1e-12)
     assert levels[0] > 0.4  # the 20 Hz error passes the 10 Hz high-pass
+
+
+@pytest.mark.parametrize("n_t, n_e", [(1000, 999), (1, 1), (0, 0)])
+def test_an_error_that_does_not_match_its_time_is_a_one_line_error(n_t, n_e):
+    t = np.arange(n_t) * 1e-3
+    for highpassed in (False, True):
+        with pytest.raises(InputError, match="same 1-D series of at least two samples"):
+            oscillation_levels(t, np.zeros(n_e), [0.1, 0.5], highpassed=highpassed)

@@ -121,6 +121,9 @@ def oscillation_levels(
     error is already `highpass`ed (e.g. both legs' errors in one call).
     """
     t = np.asarray(t_s, dtype=float)
+    if t.ndim != 1 or t.size < 2 or np.shape(error_nm) != t.shape:
+        raise InputError(f"the error ({np.shape(error_nm)}) and the time ({t.shape}) must be "
+                         "the same 1-D series of at least two samples")
     hp = np.asarray(error_nm, dtype=float) if highpassed else highpass(t, error_nm, cutoff_hz,
                                                                         order)
     bounds = stride_bounds(heel_strikes_s)
