@@ -432,3 +432,10 @@ def test_an_error_that_does_not_match_its_time_is_a_one_line_error(n_t, n_e):
     for highpassed in (False, True):
         with pytest.raises(InputError, match="same 1-D series of at least two samples"):
             oscillation_levels(t, np.zeros(n_e), [0.1, 0.5], highpassed=highpassed)
+
+
+def test_a_two_sample_high_passed_error_is_one_trapezoid():
+    # the shortest series the energy integral takes: 0.5 (1^2 + 2^2) x 1 ms, by hand
+    levels = oscillation_levels(np.array([0.0, 1e-3]), np.array([1.0, 2.0]), [0.0, 1e-3],
+                                highpassed=True)
+    assert levels.tolist() == pytest.approx([2.5e-3], rel=1e-12)
