@@ -54,3 +54,14 @@ def test_too_short_or_misshapen_input_is_a_one_line_error():
         sosfiltfilt_rows(sos, np.zeros(100))
     with pytest.raises(InputError, match="sections, 6"):
         sosfiltfilt_rows(sos[:, :5], np.zeros((1, 100)))
+
+
+def test_the_final_samples_alone_equal_scipys_tail():
+    sos = butter(3, 6.0, fs=1000.0, output="sos")
+    x = np.cumsum(np.random.default_rng(2).standard_normal((2, 4000)), axis=1)
+    ref = sosfiltfilt(sos, x, axis=-1, padlen=150)
+    for last in (1, 77, 4000):
+        assert np.array_equal(sosfiltfilt_rows(sos, x, 150, last=last), ref[:, -last:])
+    for bad in (0, 4001):
+        with pytest.raises(InputError, match=f"last must be 1-4000 samples, got {bad}"):
+            sosfiltfilt_rows(sos, x, 150, last=bad)

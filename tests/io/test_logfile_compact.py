@@ -5,7 +5,7 @@ import h5py
 import numpy as np
 
 from hipexo.io.logfile import quantise, read_log, write_log
-from hipexo.study.recordings import _clock_scale
+from hipexo.study.recordings import _Quantiser
 
 
 def test_int16_deltas_with_a_large_first_count_read_back_exactly(tmp_path):
@@ -37,9 +37,9 @@ def test_a_log_of_the_older_layout_still_reads(tmp_path):
 def test_the_clock_is_stored_as_counts_only_when_that_is_exact(tmp_path):
     t = 270.0 + np.arange(30000) * 1e-3
     t = np.rint(t / 1e-3) * 1e-3  # the twin's k x 1 ms
-    assert _clock_scale(t) == {"t_s": 1e-3}
-    path = write_log(tmp_path / "t.h5", {"t_s": t}, simulated=True, scales=_clock_scale(t),
+    assert _Quantiser().clock_scale(t) == {"t_s": 1e-3}
+    path = write_log(tmp_path / "t.h5", {"t_s": t}, simulated=True, scales=_Quantiser().clock_scale(t),
                      compress=True)
     np.testing.assert_array_equal(read_log(path)[0]["t_s"], t)  # bit for bit
     jittered = t + np.random.default_rng(0).normal(0, 1e-7, t.size)
-    assert _clock_scale(jittered) == {}  # a recorded clock: kept as float64
+    assert _Quantiser().clock_scale(jittered) == {}  # a recorded clock: kept as float64

@@ -54,7 +54,8 @@ def lowpass(
     default because it imports numba, which a small ``hipexo biomech`` should not wait for.
     last : return only the final `last` samples along `axis`, the same to the last bit as
     ``lowpass(x, ...)[-last:]``: the forward pass covers the whole record (its state carries
-    every earlier sample), the backward pass stops where the returned samples begin.
+    every earlier sample), the backward pass stops where the returned samples begin (with the
+    compiled kernel, whatever `compiled` says).
 
     Examples
     --------
@@ -74,16 +75,12 @@ def lowpass(
     padlen = min(3 * (2 * len(sos) + 1) * 10, n - 1)  # odd extension; longer than scipy's default
     if n < 2 * len(sos) + 2:
         raise InputError(f"signal too short to filter ({n} samples)")
-    if last is not None:
-        if not 0 < last <= n:
-            raise InputError(f"last must be 1-{n} samples, got {last}")
-        return np.moveaxis(_filtfilt_tail(sos, np.moveaxis(x, axis, 0), padlen, int(last)), 0, axis)
-    if compiled:
+    if compiled or last is not None:
         from hipexo.analysis.zero_lag import sosfiltfilt_rows
 
         rows = np.moveaxis(x, axis, -1)
-        y = sosfiltfilt_rows(sos, rows.reshape(-1, n), padlen=padlen, zi=_sos_zi(sos))
-        return np.moveaxis(y.reshape(rows.shape), -1, axis)
+        y = sosfiltfilt_rows(sos, rows.reshape(-1, n), padlen=padlen, zi=_sos_zi(sos), last=last)
+        return np.moveaxis(y.reshape(rows.shape[:-1] + (y.shape[-1],)), -1, axis)
     from scipy.signal import sosfiltfilt
 
     return sosfiltfilt(sos, x, axis=axis, padlen=padlen)
@@ -106,19 +103,3 @@ def _sos_zi(sos: np.ndarray) -> np.ndarray:
 
     return sosfilt_zi(sos)
 
-
-def _filtfilt_tail(sos: np.ndarray, x: np.ndarray, padlen: int, last: int) -> np.ndarray:
-    """The final `last` samples (axis 0) of scipy's ``sosfiltfilt(sos, x, axis=0,
-    padlen=padlen)``, in its operations: odd extension, a forward pass from the steady state
-    of the first sample, a backward pass from that of the forward pass's last sample, here
-    stopped after the samples returned (a causal pass: its first outputs do not depend on
-    where it would end)."""
-    from scipy.signal import sosfilt
-
-    left = 2 * x[0:1] - x[padlen:0:-1]
-    right = 2 * x[-1:] - x[-2:-(padlen + 2):-1]
-    ext = np.concatenate([left, x, right], axis=0)
-    zi = _sos_zi(sos).reshape((sos.shape[0], 2) + (1,) * (x.ndim - 1))
-    fwd, _ = sosfilt(sos, ext, axis=0, zi=zi * ext[0:1])
-    back, _ = sosfilt(sos, fwd[::-1][: last + padlen], axis=0, zi=zi * fwd[-1:])
-    return back[::-1][:last]

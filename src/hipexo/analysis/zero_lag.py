@@ -37,12 +37,14 @@ def default_padlen(sos: np.ndarray) -> int:
 
 
 def sosfiltfilt_rows(sos: np.ndarray, x: np.ndarray, padlen: int | None = None,
-                     zi: np.ndarray | None = None) -> np.ndarray:
+                     zi: np.ndarray | None = None, last: int | None = None) -> np.ndarray:
     """Zero-lag filter of every row of `x` (rows, n) with sections `sos` (sections, 6).
 
     `padlen` samples of odd extension at each end (default scipy's, `default_padlen`); `zi`
     (sections, 2), the steady-state initial conditions for a unit step
-    (`scipy.signal.sosfilt_zi(sos)`, computed when not given). Returns a new (rows, n) array.
+    (`scipy.signal.sosfilt_zi(sos)`, computed when not given). `last`: only the final `last`
+    samples of each row, the same to the last bit (the forward pass covers the whole record,
+    the backward pass stops where they begin). Returns a new (rows, n or last) array.
     """
     sos = np.ascontiguousarray(sos, dtype=float)
     x = np.ascontiguousarray(x, dtype=float)
@@ -54,20 +56,23 @@ def sosfiltfilt_rows(sos: np.ndarray, x: np.ndarray, padlen: int | None = None,
     if edge < 0 or x.shape[1] <= edge:
         raise InputError(f"signal of {x.shape[1]} samples is too short for an odd extension "
                          f"of {edge} (needs more samples than that)")
+    keep = x.shape[1] if last is None else int(last)
+    if not 0 < keep <= x.shape[1]:
+        raise InputError(f"last must be 1-{x.shape[1]} samples, got {last}")
     if zi is None:
         from scipy.signal import sosfilt_zi
 
         zi = sosfilt_zi(sos)
-    return _filtfilt(sos, np.ascontiguousarray(zi, dtype=float), x, edge)
+    return _filtfilt(sos, np.ascontiguousarray(zi, dtype=float), x, edge, keep)
 
 
 @njit(cache=True, error_model="numpy")
-def _pass(sos, z, x, y, reverse):
-    """One sosfilt pass over every row of `x` into `y`, state `z` (rows, sections, 2), in
-    scipy's operation order; backwards in time when `reverse`."""
+def _pass(sos, z, x, y, reverse, steps):
+    """`steps` samples of one sosfilt pass over every row of `x` into `y`, state `z` (rows,
+    sections, 2), in scipy's operation order; backwards in time from the end when `reverse`."""
     rows, n = x.shape
     n_sec = sos.shape[0]
-    for j in range(n):
+    for j in range(steps):
         k = n - 1 - j if reverse else j
         for r in range(rows):  # independent recursions: interleaved, they overlap in the CPU
             xc = x[r, k]
@@ -80,7 +85,7 @@ def _pass(sos, z, x, y, reverse):
 
 
 @njit(cache=True, error_model="numpy")
-def _filtfilt(sos, zi, x, edge):
+def _filtfilt(sos, zi, x, edge, keep):
     rows, n = x.shape
     m = n + 2 * edge
     ext = np.empty((rows, m))
@@ -95,8 +100,10 @@ def _filtfilt(sos, zi, x, edge):
     for r in range(rows):
         z[r] = zi * ext[r, 0]
     fwd = np.empty((rows, m))
-    _pass(sos, z, ext, fwd, False)
+    _pass(sos, z, ext, fwd, False, m)
     for r in range(rows):
         z[r] = zi * fwd[r, m - 1]
-    _pass(sos, z, fwd, ext, True)  # the extension is no longer needed: reuse it
-    return ext[:, edge:m - edge].copy()
+    # backwards only down to the first sample kept (a causal pass does not depend on where it
+    # would end); the extension is no longer needed: reuse it
+    _pass(sos, z, fwd, ext, True, edge + keep)
+    return ext[:, m - edge - keep:m - edge].copy()

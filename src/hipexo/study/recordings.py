@@ -99,11 +99,6 @@ class _Quantiser:
         return {"t_s": dt}
 
 
-def _clock_scale(t: np.ndarray) -> dict[str, float]:
-    """`_Quantiser.clock_scale` on its own."""
-    return _Quantiser().clock_scale(t)
-
-
 def write_recordings(folder: Path, t_s: np.ndarray, force_n: Legs, cop_m: Legs,
                      moment_t_s: np.ndarray, hip_flexion_moment_nm: np.ndarray,
                      exo_signals: dict | None, formats: tuple[str, ...], *, simulated: bool,
