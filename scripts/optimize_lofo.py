@@ -78,6 +78,10 @@ CANDIDATES = {
     "cma (end, mag), mean, all mirrored, none, 180 s, paper start": dict(optimizer="cma", adaptation="none", bout_s=180.0, params=EM, extra=cma("mean", start="paper", **ALL)),
     # pycma caps every std at a third of the box (its maxstd_boundrange): 0.35 and 0.45 sample alike
     "cma, mean, all mirrored, sigma 0.33, none, 180 s": dict(optimizer="cma", adaptation="none", bout_s=180.0, extra=cma("mean", sigma0=0.33, **ALL)),
+    # added before the fourth held-out family was written (issue 24, 2026-12-24); seen on the
+    # first three held-out families, as every candidate here now is
+    "cma, mean, all mirrored, sigma 0.2, none, 180 s": dict(optimizer="cma", adaptation="none", bout_s=180.0, extra=cma("mean", sigma0=0.2, **ALL)),
+    "cma, mean, all mirrored, sigma 0.15, none, 180 s": dict(optimizer="cma", adaptation="none", bout_s=180.0, extra=cma("mean", sigma0=0.15, **ALL)),
     "cma, mean, all mirrored, pop 4, none, 180 s": dict(optimizer="cma", adaptation="none", bout_s=180.0, extra=cma("mean", popsize=4, **ALL)),
     "cma (peak, end, mag), mean, all mirrored, none, 180 s": dict(optimizer="cma", adaptation="none", bout_s=180.0, params=("peak", "end", "mag"), extra=cma("mean", **ALL)),
     "cma, mean, all mirrored, remeasure, 200 s": dict(optimizer="cma", adaptation="remeasure", bout_s=200.0, extra=cma("mean", **ALL)),

@@ -31,7 +31,7 @@ class PycmaZhang(CmaEs):
     name = "pycma"
 
     def __init__(self, space: Space, seed: int = 0) -> None:
-        super().__init__(space, seed, sigma0=D.OPTIMIZE_CMA_SIGMA0, incumbent="mean", start="centre", mirrors="none")
+        super().__init__(space, seed, sigma0=D.OPTIMIZE_ZHANG_SIGMA0, incumbent="mean", start="centre", mirrors="none")
 
 
 class OptunaTpe(Optimizer):
