@@ -172,8 +172,6 @@ EQUIVALENT = {
         "any seed is as valid (the offsets only keep pycma's and the optimiser's streams apart)",
     ('cmaes.py', 'self._rng_state = np.random.RandomState(self.seed + 1).get_state()', 'self._rng_state = np.random.RandomState(self.seed - 1).get_state()'):
         "any seed is as valid (the offsets only keep pycma's and the optimiser's streams apart)",
-    ('cmaes.py', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed - 1, "verbose": -9,'):
-        "any seed is as valid (the offsets only keep pycma's and the optimiser's streams apart)",
     ('cmaes.py', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": - 10,'):
         "pycma's verbosity: __init__ prints into a discarded buffer, and verb_disp and verb_log 0 keep ask and tell silent (test_cma_learns_a_full_covariance_and_is_silent)",
     ('cmaes.py', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,', 'opts = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": - 8,'):
@@ -193,6 +191,7 @@ EQUIVALENT = {
     ('cmaes.py', 'opts["CMA_stds"] = list(stds) + ([1.0] if space.dim == 1 else [])', 'opts["CMA_stds"] = list(stds) + ([ 2.0] if space.dim == 1 else [])'):
         "the step of the 1-D space's dummy coordinate, which nothing reads",
     ('cmaes.py', 'self._given = 0', 'self._given = 1'):
+        # equivalent in __init__ only; the same text in _new_generation is killed (reported so)
         'the batch is empty: the first ask draws a generation and sets it to 0',
     ('cmaes.py', 'self._batch, self._given, self._values, self._times = [], 0, [], []', 'self._batch, self._given, self._values, self._times = [], 1, [], []'):
         'the batch is empty: the next ask draws a generation and sets it to 0',
@@ -206,8 +205,6 @@ EQUIVALENT = {
         "pycma's draws already lie in the box: the clip is a guard",
     ('cmaes.py', 'break', 'continue'):
         'on a feasible draw the loop then runs on without drawing: the same z',
-    ('cmaes.py', 'z = self.es.ask(1)[0]', 'z = self.es.ask( 2)[0]'):
-        'a draw of the same distribution (another sample)',
     ('cmaes.py', 'z = self.es.ask(1)[0]', 'z = self.es.ask(1)[ -1]'):
         'a draw of the same distribution (another sample)',
     ("controller.py", "ramp = min(max(ramp, 0.0), 1.0)", "ramp = min(max(ramp, 0.0), 2.0)"):
