@@ -40,8 +40,10 @@ from hipexo.optimize.protocol import FAMILIES  # noqa: E402
 #: score with the nine-family default, 0.33, was seen before the candidates marked "paper
 #: start", "(end, mag)", "sigma" and "pop 4" were added); ingraham2022 (by a session that had
 #: seen no optimiser's score on any family); young2017 (by a session that saw the score table
-#: by accident; its constants calibrate to Young 2017's group-best share, no score)
-HELD_OUT = ("poggensee2021", "ingraham2022", "young2017")
+#: by accident; its constants calibrate to Young 2017's group-best share, no score); ding2016
+#: (by a session that opened no family, no score and no default box, after the candidates
+#: below were fixed: the one check of this table nobody could have tuned on)
+HELD_OUT = ("poggensee2021", "ingraham2022", "young2017", "ding2016")
 SELECTING = [f for f in FAMILIES if f not in HELD_OUT]
 
 DOC = ROOT / "docs" / "optimize.md"

@@ -70,5 +70,5 @@ def test_the_held_out_families_choose_nothing():
     """Every family file that says HELD_OUT is out of the selection, and only those."""
     lofo = _lofo_script()
     marked = {f for f in FAMILIES if getattr(load_participant_model(f).module, "HELD_OUT", False)}
-    assert marked == set(lofo.HELD_OUT) == {"poggensee2021", "ingraham2022", "young2017"}
+    assert marked == set(lofo.HELD_OUT) == {"poggensee2021", "ingraham2022", "young2017", "ding2016"}
     assert set(lofo.SELECTING) == set(FAMILIES) - marked

@@ -46,7 +46,8 @@ from hipexo.optimize.transition import BoutEstimate
 FAMILY_DIR = Path(__file__).with_name("families")
 #: the built-in participant families (one file each in FAMILY_DIR), in the order of the tables
 FAMILIES = ("landscape", "ding2018", "zhang2017", "slade2022", "franks2021", "paper", "misspecified",
-            "selinger2015", "smith2006", "poggensee2021", "ingraham2022", "young2017")
+            "selinger2015", "smith2006", "poggensee2021", "ingraham2022", "young2017",
+            "ding2016")
 
 
 def family_path(name: str) -> Path:

@@ -92,6 +92,7 @@ T_MAE_PER_SD = math.exp(math.lgamma((NU + 1) / 2) - math.lgamma(NU / 2)) * 2.0 *
 CARRY_FRACTION, CARRY_TAU_S = 0.15, 90.0  # [choice] a short bout keeps 15 % exp(-bout/90 s) of the level before
 GRID = np.arange(0.0, 100.0, 0.25)  # % stride, integration grid
 _TAG = 2016
+HELD_OUT = True  # a final check only: never part of a selection
 
 
 def _shape(onset: float, peak: float, end: float) -> np.ndarray:
