@@ -82,7 +82,8 @@ def test_a_drift_model_session_finds_the_trained_magnitude(name):
             t = 0.0
             for r in rows[1:]:
                 inc = r["x"][0] * 0.28 + 0.02
-                assert r["magnitude_nm_per_kg"] == pytest.approx(inc * DriftModel(TAU, F0).fraction(t + 0.5 * r["bout_s"]))
+                now = inc * DriftModel(TAU, F0).fraction(t + 0.5 * r["bout_s"])
+                assert r["magnitude_nm_per_kg"] == pytest.approx(max(now, 0.02))  # never below the box
                 t += r["bout_s"]
     # the trained optimum is 0.20; the plain session's best is the optimum it walked through
     # (m*(t) rose from 0.14 to 0.19 over its 40 minutes)

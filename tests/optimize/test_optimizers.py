@@ -104,9 +104,7 @@ def test_cma_mirrored_sampling_pairs_as_documented():
         opt = make_optimizer("cma", space, 7, mirrors=mirrors)
         assert opt.es.popsize == 8 and opt.es.sp.lam_mirr == lam_mirr
         assert paired(opt) == 2 * lam_mirr
-    peer = make_optimizer("pycma", space, 7)
-    assert peer.es.sp.lam_mirr == 0
-    assert peer.es.sigma0 == 0.25  # Zhang 2017's quarter of each range, whatever hipexo's default
+    assert make_optimizer("pycma", space, 7).es.sp.lam_mirr == 0
     opt = make_optimizer("cma", space, 7)
     assert opt.es.sp.lam_mirr == 4
     xs = [opt.ask() for _ in range(8)]

@@ -176,3 +176,33 @@ def test_family_optimum_is_a_minimum_of_its_own_truth():
             if (x["peak_pct"] - x["onset_pct"]) % 100 < 4 or (x["end_pct"] - x["peak_pct"]) % 100 < 4:
                 continue
             assert p.true_net_w_per_kg(x) >= v - 1e-9, (name, x)
+
+
+
+def test_a_held_out_familys_json_rescored_outside_hipexo_gives_the_reported_fractions(tmp_path, capsys):
+    """`scripts/optimize_rescore.py` loads the model with importlib and scores the recommended
+    profiles with none of hipexo's code: its fractions equal the reported ones, and each run's
+    box has the magnitude capped by hand at the fuse rule, ((300 - 30) N x 0.10 m - 3 Nm/rad x
+    (0.70 + 20 deg) rad) / mass = 23.8528 Nm / mass (the third wearer, 88.1 kg, below 0.30)."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "optimize_rescore.py"
+    spec = importlib.util.spec_from_file_location("optimize_rescore", script)
+    rescore = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rescore)
+    model = str(family_path("ding2016"))
+    code = main(["optimize", "--cohort", "3", "--seeds", "1", "--participant-model", model, "--budget-min", "10",
+                 "--workers", "1", "--out", str(tmp_path / "o"), "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    res = json.loads(out.out)
+    masses = [p.mass_kg for p in rescore.load(model).make_cohort(3, 0)]
+    ceiling_nm = 270.0 * 0.10 - 3.0 * (0.70 + math.radians(20.0))
+    for run in res["runs"]:
+        assert run["bounds"]["magnitude_nm_per_kg"][1] == pytest.approx(min(0.30, ceiling_nm / masses[run["participant"]]), rel=1e-12)
+    assert res["runs"][2]["bounds"]["magnitude_nm_per_kg"][1] < 0.30
+    rows = rescore.rescore(model, res)
+    assert len(rows) == 3
+    for r in rows:
+        assert r["fraction"] == pytest.approx(r["reported"], rel=1e-12, abs=1e-12)

@@ -37,7 +37,7 @@ def optimize(
     peak: float = typer.Option(None, "--peak", callback=F.PCT, help="Fixed peak timing, % stride [17]."),
     end_timing: float = typer.Option(None, "--end-timing", callback=F.PCT, help="Fixed end timing, % stride [44.6]."),
     magnitude: float = typer.Option(None, "--magnitude", callback=F.MAGNITUDE, help="Fixed magnitude, Nm/kg [0.11]."),
-    mag_max: float = typer.Option(None, "--mag-max", callback=F.MAG_CEILING, help="Magnitude ceiling, Nm/kg [the device's: fuse x lever / mass]."),
+    mag_max: float = typer.Option(None, "--mag-max", callback=F.MAG_CEILING, help="Magnitude ceiling, Nm/kg [the device's: the fuse rule of hipexo.control.limits over the mass]."),
     mass: float = typer.Option(None, "--mass", callback=F.body_mass, help="Body mass, kg [the participant's; 65.3 live]."),
     budget_min: float = typer.Option(30.0, "--budget-min", callback=F.BUDGET_MIN, help="Walking time, min (baseline included)."),
     bout_s: float = typer.Option(D.OPTIMIZE_BOUT_S, "--bout-s", callback=F.BOUT_S, help="Bout length, s (adaptive: the first)."),

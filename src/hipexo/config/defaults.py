@@ -409,7 +409,9 @@ OPTIMIZE_ADAPTIVE_BOUT_S = (60.0, 180.0)  # adaptive bouts: shortest and longest
 OPTIMIZE_BASELINE_S = 120.0  # Power-Off bout that opens a session (the reference of the change; 2 min: ~1.5 % SE)
 OPTIMIZE_REMEASURE_EVERY = 4  # re-measure the incumbent after every this many new candidates
 OPTIMIZE_GRID_BOUT_S = 240.0  # the paper's grid baseline: ten 4-minute conditions [issue 11]
-OPTIMIZE_CMA_SIGMA0 = 0.25  # initial CMA-ES step, fraction of each parameter's range [Zhang 2017: ~1/4]
+#: initial CMA-ES step, fraction of each parameter's range [measured: leave-one-family-out over
+#: 0.15, 0.2, 0.25 (Zhang 2017's quarter, the pycma peer's) and 0.33, scripts/optimize_lofo.py]
+OPTIMIZE_CMA_SIGMA0 = 0.2
 OPTIMIZE_ZHANG_SIGMA0 = 0.25  # the pycma peer's initial step, fraction of each range [Zhang 2017: ~1/4]
 OPTIMIZE_BO_INITIAL = 5  # quasi-random (Sobol) evaluations before the GP proposes
 #: hipexo's default optimiser and adaptation handling, chosen by leave-one-family-out over

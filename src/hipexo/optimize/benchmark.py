@@ -76,7 +76,7 @@ def _model(spec: str):
 
 def box(mass_kg: float) -> dict[str, tuple[float, float]]:
     """The search box for a wearer: `OPTIMIZE_BOUNDS`, the magnitude capped at the device
-    ceiling (fuse x lever / mass)."""
+    ceiling (`device_ceiling_nm_per_kg`: the controller's fuse rule over the mass)."""
     b = {k: tuple(v) for k, v in D.OPTIMIZE_BOUNDS.items()}
     lo, hi = b["magnitude_nm_per_kg"]
     b["magnitude_nm_per_kg"] = (lo, min(hi, device_ceiling_nm_per_kg(mass_kg)))
@@ -121,6 +121,7 @@ def run_task(task: Task) -> dict:
         "label": task.label or config_label(task),
         "prior": None if task.prior is None else task.prior.get("provenance", task.prior.get("source")),
         "recommended": recommended,
+        "bounds": {k: list(v) for k, v in bounds.items()},  # this wearer's box: what `optimum` is taken in
         "assisted_walking_s": float(sum(r["bout_s"] for r in rows[1:] if r["magnitude_nm_per_kg"] > 0)),
         **{k: sc[k] for k in ("achievable_change_pct", "recommended_change_pct", "fraction_of_achievable", "optimum")},
         "paper_best_change_pct": paper,

@@ -2,11 +2,12 @@
 
 Settings after Zhang et al. 2017 (CMA-ES over four ankle-assistance parameters): pycma's
 default population 4 + floor(3 ln d) (8 for four parameters, Zhang's eight control laws per
-generation), initial step a quarter of each parameter's range (`OPTIMIZE_CMA_SIGMA0` in the
-unit cube), the mean started at the space's anchor (the cube centre when feasible). The box is
-pycma's own bound handling; a sample that breaks the ordering constraint is replaced by a
-fresh sample of the same distribution (resampling keeps the distribution's update unbiased),
-and after 50 failures repaired onto the feasible set.
+generation); the initial step a fraction of each parameter's range (`OPTIMIZE_CMA_SIGMA0` in
+the unit cube: 0.2, chosen by leave-one-family-out; Zhang's quarter is the pycma peer's); the
+mean started at the space's anchor (the cube centre when feasible; `start="paper"`: the
+paper's best profile). The box is pycma's own bound handling; a sample that breaks the
+ordering constraint is replaced by a fresh sample of the same distribution (resampling keeps
+the distribution's update unbiased), and after 50 failures repaired onto the feasible set.
 
 Defaults chosen by leave-one-family-out (`scripts/optimize_lofo.py`, docs/optimize.md):
 mirrored sampling of the whole generation (`OPTIMIZE_CMA_MIRRORS` "all": four pairs

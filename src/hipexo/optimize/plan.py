@@ -44,7 +44,8 @@ def resolve_prior(choice: str | None, prior_from) -> dict | None:
 
 def session_plan(s: dict, mass_kg: float):
     """(space, loop config, optimiser) of a session's settings `s` for a wearer of `mass_kg`:
-    the magnitude ceiling is the device's (fuse x lever / mass) or a lower `--mag-max`."""
+    the magnitude ceiling is the device's (the controller's fuse rule over the mass) or a lower
+    `--mag-max`."""
     ceiling = device_ceiling_nm_per_kg(mass_kg)
     if s["mag_max"] is not None:
         if s["mag_max"] > ceiling + 1e-12:

@@ -171,13 +171,14 @@ def run_cohort(s: dict) -> dict:
     summary = {
         "default_optimizer": D.OPTIMIZE_DEFAULT_OPTIMIZER, "cohort_seed": s["cohort_seed"],
         "bounds": {k: list(v) for k, v in D.OPTIMIZE_BOUNDS.items()},
-        "bounds_note": "each wearer's magnitude bound is capped at the device ceiling (fuse x lever / mass)",
+        "bounds_note": "each run's `bounds` is this box with the magnitude capped at that wearer's device "
+                       "ceiling (the controller's fuse rule, hipexo.control.limits)",
         "participant_model": {"name": model.name, "path": str(model.path)},
         "prior": sorted({str(_provenance(p)) for p in priors}) if any(priors) else None,
         "optimizers": result["optimizers"], "cohort": n, "seeds": seeds, "budget_min": s["budget_s"] / 60.0,
         "runs": [{"participant": r["participant"], "seed": r["seed"], "optimizer": r["optimizer"],
                   "label": r["label"], "adaptation": r["adaptation"], "recommended": r["recommended"],
-                  "assisted_walking_s": r["assisted_walking_s"], "walking_min": r["walking_min"],
+                  "bounds": r["bounds"], "assisted_walking_s": r["assisted_walking_s"], "walking_min": r["walking_min"],
                   "fraction_of_achievable": r["fraction_of_achievable"],
                   "achievable_change_pct": r["achievable_change_pct"],
                   "recommended_change_pct": r["recommended_change_pct"]} for r in runs],

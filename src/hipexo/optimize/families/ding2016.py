@@ -91,7 +91,7 @@ T_MAE_PER_SD = math.exp(math.lgamma((NU + 1) / 2) - math.lgamma(NU / 2)) * 2.0 *
     math.sqrt(math.pi) * (NU - 1.0)) * math.sqrt((NU - 2.0) / NU)
 CARRY_FRACTION, CARRY_TAU_S = 0.15, 90.0  # [choice] a short bout keeps 15 % exp(-bout/90 s) of the level before
 GRID = np.arange(0.0, 100.0, 0.25)  # % stride, integration grid
-_TAG = 2016
+TAG = 2016
 HELD_OUT = True  # a final check only: never part of a selection
 
 
@@ -163,7 +163,7 @@ class Participant(FamilyParticipant):
 def make_cohort(n: int, seed: int) -> list[Participant]:
     """n SIMULATED wearers, reproducible from seed."""
     out = []
-    for rng, mass, off in cohort_base(n, seed, _TAG):
+    for rng, mass, off in cohort_base(n, seed, TAG):
         out.append(Participant(
             mass, off,
             depth_final=lognormal(rng, DEPTH_PCT[0], DEPTH_PCT[0] * DEPTH_PCT[1]),
