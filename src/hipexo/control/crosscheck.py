@@ -123,7 +123,9 @@ def unanswered_step(i, v_prev, f_meas, theta, x_m, params, legs) -> bool:
         legs[i, S.L_SAT_F0] = f_meas
         return False
     travel = params[S.P_SAT_TRAVEL_M]
-    if math.isnan(legs[i, S.L_OB_L0]):  # never taut yet: room for the slack the hip can make
+    # the model has not started (no taut, lightly loaded reading yet): room for the slack the
+    # hip can make
+    if math.isnan(legs[i, S.L_OB_L0]):
         travel += params[S.P_SAT_SLACK_M]
     return (stretch - legs[i, S.L_SAT_X0] >= travel
             and not f_meas - legs[i, S.L_SAT_F0] >= params[S.P_SAT_RISE_N])
