@@ -51,10 +51,15 @@ def rescore(model_path: str, out: dict) -> list[dict]:
 
 def main(argv: list[str]) -> int:
     if len(argv) != 2:
-        print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
+        print("usage: python scripts/optimize_rescore.py MODEL.py OUT.json", file=sys.stderr)
         return 2
-    out = json.loads(open(argv[1]).read())
-    rows = rescore(argv[0], out)
+    try:
+        with open(argv[1]) as fh:
+            out = json.load(fh)
+        rows = rescore(argv[0], out)
+    except (OSError, ValueError, KeyError, TypeError) as exc:  # a file that is not a --json output
+        print(f"optimize_rescore: {argv[1]}: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
     for name in sorted({r["optimizer"] for r in rows}):
         mine = [r for r in rows if r["optimizer"] == name]
         diff = max(abs(r["fraction"] - r["reported"]) for r in mine)
