@@ -265,6 +265,17 @@ EQUIVALENT = {
        " (the integral stays finite: |e| < 1100 N for 1 ms per tick, and it is reset whenever"
        " assistance is off); only the inert integral state differs"
        for a, b in (("else 0.0", "else -1.0"), ("else 0.0", "else 1.0"))},
+    ("config.py", "fuse_n: float = Field(D.SOFTWARE_FUSE_N, gt=0.0)",
+     "fuse_n: float = Field(D.SOFTWARE_FUSE_N, gt= 1.0)"):
+        "the profile rule needs the fuse above its 30 N margin (the flexion springs' torque"
+        " through the lever added): a fuse in (0, 1] N is refused either way",
+    **{("config.py", "p[S.P_XC_TAUT_N] = max(D.CROSSCHECK_TAUT_N, 1.0)",
+        f"p[S.P_XC_TAUT_N] = max(D.CROSSCHECK_TAUT_N, {v})"):
+       "CROSSCHECK_TAUT_N is the 5 N pretension: its maximum with 0, 1 or 2 N is 5 N (the"
+       " floor guards a pretension constant set to 0)" for v in ("2.0", "0.0")},
+    ("config.py", "slope = 0.0", "slope = -1.0"):
+        "each side's slope pi M / (2 W) is >= 0 (magnitudes are >= 0, spans > 0): its maximum"
+        " with 0 or with -1 is the same",
     # -- runtime/loop.py
     ("loop.py", _LIBC, _LIBC.replace("use_errno=True", "use_errno=False")):
         "errno is never read (ctypes.get_errno is not called): keeping a copy of it or not"

@@ -10,7 +10,7 @@ from pydantic import ValidationError
 
 from hipexo.config.defaults import PROFILE_FUSE_MARGIN_N
 from hipexo.control import state as S
-from hipexo.control.config import ControllerConfig, ProfileParams
+from hipexo.control.config import ChainModel, ControllerConfig, ProfileParams
 from hipexo.control.limits import profile_peak_force_n
 from hipexo.control.phase import register_heel_strike
 from hipexo.control.profile import profile_spans
@@ -149,3 +149,85 @@ def test_a_validated_profile_cannot_be_edited_into_an_invalid_one():
     with pytest.raises(ValidationError, match="frozen"):
         p.end_pct = 95.0
     assert p.end_pct == ProfileParams().end_pct and sum(profile_spans(p.onset_pct, p.peak_pct, p.end_pct)) < 100
+
+
+# the chain model of the cross-check (issue 21): stiffnesses and the creep time positive,
+# the stiffening and the wrap's friction from 0, the wrap at most mu theta = 3 (capstan e^3)
+@pytest.mark.parametrize(
+    "field, small",
+    [("spring_stiffness_n_per_m", 0.5), ("cable_stiffness_n_per_m", 0.5),
+     ("tissue_stiffness_n_per_m", 0.5), ("creep_stiffness_n_per_m", 0.5)],
+)  # fmt: skip
+def test_chain_stiffnesses_must_be_positive(field, small):
+    assert getattr(ChainModel(**{field: small}), field) == small
+    _fails_on(ChainModel, field, **{field: 0.0})
+
+
+@pytest.mark.parametrize("field, edge, beyond", [
+    ("tissue_stiffening_n_per_m2", 0.0, DOWN), ("sheath_mu_wrap", 0.0, DOWN), ("sheath_mu_wrap", 3.0, UP)])
+def test_chain_bounds_are_inclusive_and_name_the_field(field, edge, beyond):
+    assert getattr(ChainModel(**{field: edge}), field) == edge
+    _fails_on(ChainModel, field, **{field: _beyond(edge, beyond)})
+
+
+def test_the_creep_time_must_exceed_two_ticks_and_no_creep_is_none():
+    # alpha = dt / tau must stay below 1/2 at 1 kHz: tau > 2 ms
+    just = _beyond(0.002, UP)
+    assert ChainModel(creep_time_s=just).creep_time_s == just
+    _fails_on(ChainModel, "creep_time_s", creep_time_s=0.002)
+    p = ControllerConfig(chain=ChainModel(creep_stiffness_n_per_m=None)).to_params()
+    assert p[S.P_CH_CREEP_K] == math.inf
+
+
+def test_the_chain_model_is_frozen_and_finite():
+    ch = ChainModel()
+    with pytest.raises(ValidationError, match="frozen"):
+        ch.cable_stiffness_n_per_m = 1.0
+    _fails_on(ChainModel, "cable_stiffness_n_per_m", cable_stiffness_n_per_m=math.inf)
+
+
+@pytest.mark.parametrize("field, edge, beyond, valid", [
+    ("crosscheck_abs_n", 0.0, UP, False), ("crosscheck_rel", 0.0, DOWN, True),
+    ("crosscheck_rel", 1.0, DOWN, False), ("torque_step_factor", 1.0, DOWN, True)])
+def test_crosscheck_and_step_bounds_at_their_edges(field, edge, beyond, valid):
+    """A tolerance of 0 N would fault on noise; a relative one of 100 % never; a torque step
+    below the profile's own steepest slope could not follow the profile."""
+    inside = edge if valid else _beyond(edge, beyond)
+    outside = _beyond(edge, beyond) if valid else edge
+    assert getattr(ControllerConfig(**{field: inside}), field) == inside
+    _fails_on(ControllerConfig, field, **{field: outside})
+
+
+@pytest.mark.parametrize("ticks, ok", [(1, True), (50, True), (0, False), (51, False)])
+def test_crosscheck_ticks_from_1_to_50(ticks, ok):
+    if ok:
+        assert ControllerConfig(crosscheck_ticks=ticks).to_params()[S.P_XC_TICKS] == ticks
+    else:
+        _fails_on(ControllerConfig, "crosscheck_ticks", crosscheck_ticks=ticks)
+
+
+def test_the_signal_checks_are_on_by_default_and_encoded_0_or_1():
+    """The controller reads 1 as on and 0 as off (2: the model runs and nothing latches), so
+    an off check must be exactly 0."""
+    on = ControllerConfig()
+    assert on.crosscheck is True and on.wiring_check is True
+    p = on.to_params()
+    assert p[S.P_XC_ON] == 1.0 and p[S.P_WIRE_ON] == 1.0
+    p = ControllerConfig(crosscheck=False, wiring_check=False).to_params()
+    assert p[S.P_XC_ON] == 0.0 and p[S.P_WIRE_ON] == 0.0
+
+
+def test_the_offset_adapts_over_two_seconds():
+    # alpha = dt / 2 s per tick: 1e-3 / 2 at 1 kHz, 2e-3 / 2 at 500 Hz
+    assert ControllerConfig().to_params()[S.P_XC_ADAPT_ALPHA] == pytest.approx(5e-4, rel=1e-12)
+    assert ControllerConfig(dt_s=2e-3).to_params()[S.P_XC_ADAPT_ALPHA] == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_the_torque_slope_is_the_steeper_side_by_hand():
+    """pi M / (2 W) over the shorter side: a fall that wraps past heel strike (peak 90 %, end
+    5 %: 15 %) against a 30 % rise; M = 0.1 Nm/kg x 65 kg = 6.5 Nm -> pi 6.5 / 30 Nm/%. A zero
+    profile has no slope."""
+    prof = ProfileParams(onset_pct=60.0, peak_pct=90.0, end_pct=5.0, magnitude_nm_per_kg=0.1)
+    p = ControllerConfig(profile=prof, body_mass_kg=65.0).to_params()
+    assert p[S.P_TAU_SLOPE] == pytest.approx(math.pi * 6.5 / 30.0, rel=1e-12)
+    assert ControllerConfig(**ZERO_TORQUE).to_params()[S.P_TAU_SLOPE] == 0.0
