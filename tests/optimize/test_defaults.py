@@ -2,7 +2,6 @@
 cohort of families they beat the planted defaults of issue 11 (the SIMULATED prior and the
 drift law fitted on hipexo's own landscape)."""
 
-import importlib.util
 import re
 from pathlib import Path
 
@@ -12,14 +11,13 @@ from hipexo.config import defaults as D
 from hipexo.optimize.benchmark import Task, run_task
 from hipexo.optimize.protocol import FAMILIES, load_participant_model
 
+from ._scripts import load_script
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _lofo_script():
-    spec = importlib.util.spec_from_file_location("optimize_lofo", ROOT / "scripts" / "optimize_lofo.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("optimize_lofo")
 
 
 def test_defaults_are_the_configuration_the_published_selection_picked():

@@ -13,6 +13,8 @@ from hipexo.config import defaults as D
 from hipexo.errors import InputError
 from hipexo.optimize.protocol import FAMILIES, family_path, load_participant_model, score
 
+from ._scripts import load_script
+
 # a participant model written here, not by the families: cost is an exact quadratic bowl
 # around a per-person optimum, so the fraction of any profile is known by hand
 BOWL = '''
@@ -178,19 +180,12 @@ def test_family_optimum_is_a_minimum_of_its_own_truth():
             assert p.true_net_w_per_kg(x) >= v - 1e-9, (name, x)
 
 
-
 def test_a_held_out_familys_json_rescored_outside_hipexo_gives_the_reported_fractions(tmp_path, capsys):
     """`scripts/optimize_rescore.py` loads the model with importlib and scores the recommended
     profiles with none of hipexo's code: its fractions equal the reported ones, and each run's
     box has the magnitude capped by hand at the fuse rule, ((300 - 30) N x 0.10 m - 3 Nm/rad x
     (0.70 + 20 deg) rad) / mass = 23.8528 Nm / mass (the third wearer, 88.1 kg, below 0.30)."""
-    import importlib.util
-    from pathlib import Path
-
-    script = Path(__file__).resolve().parents[2] / "scripts" / "optimize_rescore.py"
-    spec = importlib.util.spec_from_file_location("optimize_rescore", script)
-    rescore = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(rescore)
+    rescore = load_script("optimize_rescore")
     model = str(family_path("ding2016"))
     code = main(["optimize", "--cohort", "3", "--seeds", "1", "--participant-model", model, "--budget-min", "10",
                  "--workers", "1", "--out", str(tmp_path / "o"), "--json"])
